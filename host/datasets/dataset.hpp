@@ -1,0 +1,47 @@
+#pragma once
+// Image pairs with ground truth, read from the field's dataset layouts (Middlebury
+// 2001-2006 and 2014, KITTI 2012/2015, MPI-Sintel, FlyingChairs, CDnet 2014, LEVIR-CD):
+// the one form that training (host/training/) and evaluation (`matchboost eval`) read.
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace matchboost::datasets {
+
+enum class Task { stereo, flow, change };
+
+// One pair, decoded and scaled. Unknown ground truth is NaN (disparity, flow) or
+// kChangeUnknown (change); a mask that a layout does not provide is empty.
+struct GroundTruthPair {
+  std::string name;                      // unique within its dataset, usable as a file name stem
+  std::string first_path, second_path;   // the image files read
+  cv::Mat first, second;                 // CV_8UC3 BGR, same size
+  cv::Mat disparity;                     // stereo: CV_32FC1 left-image disparity in pixels at this scale, NaN unknown
+  cv::Mat flow;                          // flow: CV_32FC2 (u, v) in pixels at this scale, NaN unknown
+  cv::Mat change;                        // change: CV_8UC1, kChangeNone / kChangeYes / kChangeUnknown
+  cv::Mat nonoccluded;                   // CV_8UC1, 255 where evaluated as non-occluded (empty: not provided)
+};
+
+inline constexpr unsigned char kChangeNone = 0;
+inline constexpr unsigned char kChangeYes = 255;
+inline constexpr unsigned char kChangeUnknown = 128;
+
+// Where a pair lives, before it is read (listing a dataset reads no pixels).
+struct PairEntry {
+  std::string name;
+  std::string layout;  // e.g. "middlebury2006", "middlebury_v2", "kitti2012", "sintel", "flyingchairs", "cdnet", "levir"
+  std::string first_path, second_path, truth_path;
+  std::vector<std::string> extra_paths;  // layout-specific (masks, ROI, ...)
+};
+
+// Every pair under `root` (a dataset folder or a folder of them), recognised by layout,
+// sorted by name. Throws std::runtime_error naming `root` when it holds none of `task`.
+std::vector<PairEntry> list_pairs(const std::string& root, Task task);
+
+// Reads and decodes one pair, images and ground truth resized by `scale` (1 = as stored;
+// disparities and flow vectors are multiplied by it). Throws std::runtime_error naming
+// the file and what is wrong.
+GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale = 1.0);
+
+}  // namespace matchboost::datasets
