@@ -59,7 +59,11 @@ file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/features/*.cpp
   ${CMAKE_SOURCE_DIR}/host/codebook/*.cpp
   ${CMAKE_SOURCE_DIR}/host/io/*.cpp
-  ${CMAKE_SOURCE_DIR}/host/model/*.cpp)
+  ${CMAKE_SOURCE_DIR}/host/model/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/datasets/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/training/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/crf/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/batch/*.cpp)
 target_sources(matchboost_core PRIVATE ${MATCHBOOST_CPU_STAGES})
 target_include_directories(matchboost_core PUBLIC
   ${CMAKE_SOURCE_DIR}
