@@ -48,6 +48,8 @@ add_library(matchboost_core STATIC
   host/stumps_fast.cpp
   host/classifier.cpp
   host/disparity.cpp
+  host/matcher.cpp
+  host/volume_decisions.cpp
   kernels_ref/integral.cpp
   kernels_ref/box_sums.cpp
   kernels_ref/soft_assign.cpp

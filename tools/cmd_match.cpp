@@ -7,6 +7,8 @@
 #include "host/io/pfm.hpp"
 #include "host/io/png_bytes.hpp"
 #include "host/io/preview.hpp"
+#include "host/matcher.hpp"
+#include "host/volume_decisions.hpp"
 #include "tools/commands.hpp"
 #include "tools/matching.hpp"
 
@@ -44,7 +46,7 @@ int run_stereo(std::span<char* const> args) {
 
   MatchRequest request{"stereo", {}, {static_cast<std::size_t>(d_max - d_min + 1)},
                        "\"min_disparity\":" + std::to_string(d_min) + ",\"max_disparity\":" + std::to_string(d_max)};
-  for (int d = d_min; d <= d_max; ++d) request.candidates.push_back({-d, 0});
+  request.candidates = stereo_candidates(d_min, d_max);
   const MatchResult r = run_matching(parser, request);
 
   const StereoVolume volume{r.width, r.height, d_max - d_min + 1, d_min, r.cost};
@@ -77,21 +79,10 @@ int run_flow(std::span<char* const> args) {
   MatchRequest request{"flow", {}, {static_cast<std::size_t>(steps), static_cast<std::size_t>(steps)},
                        "\"flow_range\":" + std::to_string(range) + ",\"flow_stride\":" + std::to_string(stride) +
                            ",\"flow_first\":" + std::to_string(first)};
-  for (int j = 0; j < steps; ++j)
-    for (int i = 0; i < steps; ++i) request.candidates.push_back({first + i * stride, first + j * stride});
+  request.candidates = flow_candidates(range, stride);
   const MatchResult r = run_matching(parser, request);
 
-  cv::Mat flow(r.height, r.width, CV_32FC2, cv::Scalar::all(std::numeric_limits<float>::quiet_NaN()));
-  const std::size_t n = request.candidates.size();
-  for (int y = 0; y < r.height; ++y)
-    for (int x = 0; x < r.width; ++x) {
-      const float* cost = r.cost.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(r.width) + static_cast<std::size_t>(x)) * n;
-      std::size_t best = n;
-      for (std::size_t c = 0; c < n; ++c)
-        if (std::isfinite(cost[c]) && (best == n || cost[c] < cost[best])) best = c;
-      if (best < n)
-        flow.at<cv::Vec2f>(y, x) = {static_cast<float>(request.candidates[best].dx), static_cast<float>(request.candidates[best].dy)};
-    }
+  const cv::Mat flow = flow_winner_take_all(r.cost, r.width, r.height, request.candidates);
   io::write_flo(in(r, "flow.flo"), flow);
   io::write_png(in(r, "preview.png"), io::colourise_flow(flow, static_cast<float>(std::max(range, 1))));
   std::printf("flow: outputs in %s\n", r.out_dir.c_str());
@@ -108,13 +99,8 @@ int run_change(std::span<char* const> args) {
   if (!parser.parse(args, std::cout)) return 0;
   MatchRequest request{"change", {{0, 0}}, {}, "\"candidates\":1"};
   const MatchResult r = run_matching(parser, request);
-  cv::Mat change(r.height, r.width, CV_8UC1);
-  for (int y = 0; y < r.height; ++y)
-    for (int x = 0; x < r.width; ++x) {
-      const float h = -r.cost[static_cast<std::size_t>(y) * static_cast<std::size_t>(r.width) + static_cast<std::size_t>(x)];
-      const double p = 1.0 / (1.0 + std::exp(2.0 * static_cast<double>(h)));
-      change.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(255.0 * p));
-    }
+  cv::Mat change;
+  change_probability(r.cost, r.width, r.height).convertTo(change, CV_8UC1, 255.0);
   io::write_png(in(r, "change.png"), change);
   cv::Mat colour;
   cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);

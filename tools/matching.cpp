@@ -1,10 +1,8 @@
 #include "tools/matching.hpp"
 
-#include "host/classifier.hpp"
-#include "host/cost_volume.hpp"
+#include "host/matcher.hpp"
 #include "host/io/atomic_file.hpp"
 #include "host/io/npy.hpp"
-#include "host/representation_stack.hpp"
 #include "tools/image_input.hpp"
 
 #include <unistd.h>
@@ -62,6 +60,8 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
   const std::string dtype = parser.get("volume-dtype");
   if (dtype != "float32" && dtype != "float16")
     throw cli::UsageError(request.mode + ": --volume-dtype is float32 or float16, got '" + dtype + "'");
+  if (parser.is_set("cpu") && parser.is_set("fast-cpu"))
+    throw cli::UsageError(request.mode + ": --cpu and --fast-cpu exclude each other");
   const std::string left_path = parser.positional_value(0), right_path = parser.positional_value(1);
 
   StageClock clock;
@@ -70,64 +70,42 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
   if (left.size() != right.size())
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
-  const model::Model model = model::load_model(model_path);
+  MatcherOptions options;
+  options.path = parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
+                 : parser.is_set("cpu")    ? EvaluationPath::reference
+                                           : EvaluationPath::vulkan;
+  options.device = parser.get("device");
+  const Matcher matcher(model::load_model(model_path), options);
+  if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
   std::error_code error;
   fs::create_directories(out_dir, error);
   if (error || !fs::is_directory(out_dir)) throw std::runtime_error(out_dir + ": cannot create the output folder: " + error.message());
   clock.lap("read");
 
-  if (parser.is_set("cpu") && parser.is_set("fast-cpu"))
-    throw cli::UsageError(request.mode + ": --cpu and --fast-cpu exclude each other");
-  const bool on_cpu = parser.is_set("cpu") || parser.is_set("fast-cpu");
-  const CpuEvaluation evaluation = parser.is_set("fast-cpu") ? CpuEvaluation::fast : CpuEvaluation::reference;
-  std::unique_ptr<vk::Context> context;
-  if (!on_cpu) {
-    context = std::make_unique<vk::Context>(vk::ContextOptions{parser.get("device"), false});
-    std::printf("  device: %s\n", context->info().describe().c_str());
-  }
-  const StackConfig config = stack_config_for(model);
-  const StackPath path = on_cpu ? StackPath::cpu_reference : StackPath::device;
-  const RepresentationStack stack1(left, config, path, context.get()), stack2(right, config, path, context.get());
-  clock.lap("features");
-
+  const bool terminal = isatty(fileno(stdout)) != 0;
+  MatchTimings timings;
   MatchResult result{left.cols, left.rows, {}, out_dir, left};
-  const std::size_t candidates = request.candidates.size();
-  const std::size_t per_row = static_cast<std::size_t>(left.cols) * candidates;
-  result.cost.resize(per_row * static_cast<std::size_t>(left.rows));
+  result.cost = matcher.cost_volume(
+      left, right, request.candidates,
+      [&](int, int row_end) {
+        if (!terminal) return;
+        std::printf("\r  volume: %d/%d rows", row_end, left.rows);
+        std::fflush(stdout);
+      },
+      &timings);
+  if (terminal) std::printf("\n");
+  std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
+
   std::vector<std::size_t> shape{static_cast<std::size_t>(left.rows), static_cast<std::size_t>(left.cols)};
   shape.insert(shape.end(), request.volume_shape.begin(), request.volume_shape.end());
   const bool write_volume = !parser.is_set("no-volume");
-  std::unique_ptr<io::NpyWriter> npy;
-  if (write_volume)
-    npy = std::make_unique<io::NpyWriter>((fs::path(out_dir) / "cost.npy").string(),
-                                          dtype == "float16" ? io::NpyDtype::float16 : io::NpyDtype::float32, shape);
-  const bool terminal = isatty(fileno(stdout)) != 0;
-  const StumpsByRepresentation stumps = stumps_for(model, stack1);
-  compute_cost_volume(
-      stack1, stack2, stumps, request.candidates,
-      [&](int row_begin, int row_end, std::span<const std::int32_t> acc) {
-        float* out = result.cost.data() + static_cast<std::size_t>(row_begin) * per_row;
-        for (int y = row_begin; y < row_end; ++y)
-          for (int x = 0; x < left.cols; ++x)
-            for (std::size_t c = 0; c < candidates; ++c, ++out) {
-              const std::size_t i = static_cast<std::size_t>(y - row_begin) * per_row + static_cast<std::size_t>(x) * candidates + c;
-              *out = candidate_inside(x, y, request.candidates[c], left.cols, left.rows)
-                         ? -static_cast<float>(acc[i]) / static_cast<float>(model::kStumpOne)
-                         : std::numeric_limits<float>::quiet_NaN();
-            }
-        if (npy)
-          npy->append(std::span<const float>(result.cost.data() + static_cast<std::size_t>(row_begin) * per_row,
-                                             static_cast<std::size_t>(row_end - row_begin) * per_row));
-        if (terminal) {
-          std::printf("\r  volume: %d/%d rows", row_end, left.rows);
-          std::fflush(stdout);
-        }
-      },
-      context.get(), 0, 0, nullptr, evaluation);
-  if (terminal) std::printf("\n");
-  if (npy) npy->commit();
-  clock.lap("volume");
-
+  if (write_volume) {
+    io::NpyWriter npy((fs::path(out_dir) / "cost.npy").string(),
+                      dtype == "float16" ? io::NpyDtype::float16 : io::NpyDtype::float32, shape);
+    npy.append(result.cost);
+    npy.commit();
+  }
+  const model::Model& model = matcher.model();
   std::string shape_json = "[";
   for (std::size_t i = 0; i < shape.size(); ++i) {
     if (i > 0) shape_json += ',';
@@ -139,11 +117,12 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
                               ",\"model_hash\":" + json_string(model::model_hash(model)) + "," + request.candidate_json +
                               ",\"shape\":" + shape_json + ",\"dtype\":" + json_string(dtype) +
                               ",\"volume_written\":" + (write_volume ? "true" : "false") +
-                              ",\"path\":" + json_string(!on_cpu ? "vulkan" : evaluation == CpuEvaluation::fast ? "cpu" : "reference") +
+                              ",\"path\":" + json_string(evaluation_path_name(options.path)) +
                               ",\"value\":\"cost = -H, the negated classifier response; lower is a better match; "
                               "NaN where the candidate leaves the second image\"}\n";
   io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
                             std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
+  clock.lap("write");
   return result;
 }
 

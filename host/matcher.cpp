@@ -1,0 +1,95 @@
+#include "host/matcher.hpp"
+
+#include "host/classifier.hpp"
+
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+
+namespace matchboost {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+const char* evaluation_path_name(EvaluationPath path) {
+  switch (path) {
+    case EvaluationPath::reference: return "reference";
+    case EvaluationPath::fast_cpu: return "cpu";
+    case EvaluationPath::vulkan: return "vulkan";
+  }
+  return "?";
+}
+
+std::vector<CandidateOffset> stereo_candidates(int d_min, int d_max) {
+  if (d_max < d_min) throw std::invalid_argument("stereo candidates: the largest disparity is below the smallest");
+  std::vector<CandidateOffset> out;
+  for (int d = d_min; d <= d_max; ++d) out.push_back({-d, 0});
+  return out;
+}
+
+std::vector<CandidateOffset> flow_candidates(int range, int stride) {
+  if (range < 0 || stride < 1) throw std::invalid_argument("flow candidates: range must be >= 0 and stride >= 1");
+  const int steps = 2 * (range / stride) + 1, first = -(range / stride) * stride;
+  std::vector<CandidateOffset> out;
+  for (int j = 0; j < steps; ++j)
+    for (int i = 0; i < steps; ++i) out.push_back({first + i * stride, first + j * stride});
+  return out;
+}
+
+Matcher::Matcher(model::Model model, const MatcherOptions& options)
+    : model_(std::move(model)), options_(options), config_(stack_config_for(model_)) {
+  model::validate(model_);
+  if (options_.path == EvaluationPath::vulkan)
+    context_ = std::make_unique<vk::Context>(vk::ContextOptions{options_.device, options_.validation});
+}
+
+Matcher::~Matcher() = default;
+
+std::vector<float> Matcher::cost_volume(const cv::Mat& first, const cv::Mat& second,
+                                        std::span<const CandidateOffset> candidates, const BandProgress& progress,
+                                        MatchTimings* timings) const {
+  if (first.type() != CV_8UC3 || second.type() != CV_8UC3)
+    throw std::invalid_argument("matcher: both images must be 8-bit, 3 channels");
+  if (first.size() != second.size())
+    throw std::invalid_argument("matcher: the images differ in size (" + std::to_string(first.cols) + "x" +
+                                std::to_string(first.rows) + " and " + std::to_string(second.cols) + "x" +
+                                std::to_string(second.rows) + ")");
+  if (candidates.empty()) throw std::invalid_argument("matcher: no candidates");
+
+  auto start = std::chrono::steady_clock::now();
+  const StackPath stack_path = options_.path == EvaluationPath::vulkan ? StackPath::device : StackPath::cpu_reference;
+  const RepresentationStack stack1(first, config_, stack_path, context_.get());
+  const RepresentationStack stack2(second, config_, stack_path, context_.get());
+  if (timings) timings->features_ms = ms_since(start);
+
+  start = std::chrono::steady_clock::now();
+  const int width = first.cols, height = first.rows;
+  const std::size_t per_row = static_cast<std::size_t>(width) * candidates.size();
+  std::vector<float> cost(per_row * static_cast<std::size_t>(height));
+  const float unit = static_cast<float>(model::kStumpOne);
+  compute_cost_volume(
+      stack1, stack2, stumps_for(model_, stack1), candidates,
+      [&](int row_begin, int row_end, std::span<const std::int32_t> acc) {
+        float* out = cost.data() + static_cast<std::size_t>(row_begin) * per_row;
+        std::size_t i = 0;
+        for (int y = row_begin; y < row_end; ++y)
+          for (int x = 0; x < width; ++x)
+            for (const CandidateOffset& c : candidates) {
+              *out++ = candidate_inside(x, y, c, width, height) ? -static_cast<float>(acc[i]) / unit
+                                                                : std::numeric_limits<float>::quiet_NaN();
+              ++i;
+            }
+        if (progress) progress(row_begin, row_end);
+      },
+      context_.get(), 0, 0, nullptr,
+      options_.path == EvaluationPath::fast_cpu ? CpuEvaluation::fast : CpuEvaluation::reference);
+  if (timings) timings->volume_ms = ms_since(start);
+  return cost;
+}
+
+}  // namespace matchboost

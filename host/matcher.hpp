@@ -1,0 +1,68 @@
+#pragma once
+// One model, one evaluation path, any number of image pairs: the classifier's cost
+// volume of a pair, shared by `matchboost stereo|flow|change`, `eval`, `batch` and
+// training's validation. Loads nothing and writes nothing itself.
+#include "host/cost_volume.hpp"
+#include "host/model/model.hpp"
+#include "host/representation_stack.hpp"
+#include "host/vk/context.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace matchboost {
+
+// Where the stumps are evaluated: the plain CPU reference, the fast CPU path (bit for
+// bit the same) or a Vulkan device (bit for bit the same again).
+enum class EvaluationPath { reference, fast_cpu, vulkan };
+const char* evaluation_path_name(EvaluationPath path);  // "reference", "cpu", "vulkan"
+
+struct MatcherOptions {
+  EvaluationPath path = EvaluationPath::vulkan;
+  std::string device;       // vulkan: as vk::ContextOptions::device ("" = default)
+  bool validation = false;  // vulkan: enable the validation layer
+};
+
+// Per-stage wall times of one pair, milliseconds.
+struct MatchTimings {
+  double features_ms = 0.0;
+  double volume_ms = 0.0;
+};
+
+// Called after each band of rows [row_begin, row_end) of the volume is final.
+using BandProgress = std::function<void(int row_begin, int row_end)>;
+
+// Candidate lists of the three problems.
+std::vector<CandidateOffset> stereo_candidates(int d_min, int d_max);         // x2 = x1 - d
+std::vector<CandidateOffset> flow_candidates(int range, int stride);          // x2 = x1 + (fx, fy), fx fastest
+inline std::vector<CandidateOffset> change_candidates() { return {{0, 0}}; }  // x2 = x1
+
+class Matcher {
+ public:
+  Matcher(model::Model model, const MatcherOptions& options);
+  ~Matcher();
+  Matcher(const Matcher&) = delete;
+  Matcher& operator=(const Matcher&) = delete;
+
+  const model::Model& model() const { return model_; }
+  EvaluationPath path() const { return options_.path; }
+  const vk::Context* context() const { return context_.get(); }  // null off the Vulkan path
+
+  // cost[(y * width + x) * candidates.size() + c] = -H / kStumpOne (lower is a better
+  // match), NaN where the candidate leaves the second image. Both images CV_8UC3 of the
+  // same size (std::invalid_argument otherwise).
+  std::vector<float> cost_volume(const cv::Mat& first, const cv::Mat& second, std::span<const CandidateOffset> candidates,
+                                 const BandProgress& progress = {}, MatchTimings* timings = nullptr) const;
+
+ private:
+  model::Model model_;
+  MatcherOptions options_;
+  StackConfig config_;
+  std::unique_ptr<vk::Context> context_;
+};
+
+}  // namespace matchboost

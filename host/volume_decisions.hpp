@@ -1,0 +1,22 @@
+#pragma once
+// From flow and change cost volumes (Matcher::cost_volume) to answers. Stereo has its
+// own, with sub-pixel refinement and inverse matching: host/disparity.hpp.
+#include "kernels_ref/stumps.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <span>
+
+namespace matchboost {
+
+// Per pixel the candidate of least finite cost (ties: the earlier candidate) as a flow
+// vector (dx, dy); CV_32FC2, NaN where no candidate is valid.
+cv::Mat flow_winner_take_all(std::span<const float> cost, int width, int height,
+                             std::span<const CandidateOffset> candidates);
+
+// Change probability from a one-candidate volume (cost = -H): boosting's response
+// approximates half the log-odds of a match (Friedman et al. 2000), so
+// P(change) = 1 / (1 + exp(2 H)). CV_32FC1 in [0, 1].
+cv::Mat change_probability(std::span<const float> cost, int width, int height);
+
+}  // namespace matchboost
