@@ -36,6 +36,20 @@ box::BoxRect random_rect(codebook::SplitMix64& rng, int max_offset, int max_size
 
 }  // namespace
 
+std::array<std::vector<box::BoxRect>, kRepresentations> random_rectangles(const RandomModelParams& p,
+                                                                         codebook::SplitMix64& rng) {
+  std::array<std::vector<box::BoxRect>, kRepresentations> out;
+  for (int r = 0; r < kRepresentations; ++r) {
+    const bool bag = r < kBagsOfWords;
+    auto& rects = out[static_cast<std::size_t>(r)];
+    rects.reserve(static_cast<std::size_t>(p.rectangles_per_representation));
+    for (int k = 0; k < p.rectangles_per_representation; ++k)
+      rects.push_back(random_rect(rng, bag ? p.max_offset_cells : p.max_offset_pixels,
+                                  bag ? p.max_size_cells : p.max_size_pixels));
+  }
+  return out;
+}
+
 Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelParams& p) {
   require(p.stumps >= 0, "stumps " + std::to_string(p.stumps) + " is negative");
   require(p.rectangles_per_representation >= 1, "rectangles_per_representation must be at least 1");
@@ -52,14 +66,7 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
   validate(model);  // the codebooks, before their word counts are used
 
   codebook::SplitMix64 rng(p.seed);
-  for (int r = 0; r < kRepresentations; ++r) {
-    const bool bag = r < kBagsOfWords;
-    auto& rects = model.rectangles[static_cast<std::size_t>(r)];
-    rects.reserve(static_cast<std::size_t>(p.rectangles_per_representation));
-    for (int k = 0; k < p.rectangles_per_representation; ++k)
-      rects.push_back(random_rect(rng, bag ? p.max_offset_cells : p.max_offset_pixels,
-                                  bag ? p.max_size_cells : p.max_size_pixels));
-  }
+  model.rectangles = random_rectangles(p, rng);
 
   std::array<std::uint32_t, kRepresentations> channels{};
   for (int r = 0; r < kRepresentations; ++r)

@@ -4,6 +4,7 @@
 // stumps) with random parameters, the same for a seed on every platform.
 
 #include "host/codebook/codebook.hpp"
+#include "host/codebook/splitmix64.hpp"
 #include "host/model/model.hpp"
 
 #include <cstdint>
@@ -38,5 +39,10 @@ struct RandomModelParams {
 // no std:: distributions. Throws std::invalid_argument for out-of-range parameters or
 // codebooks validate() rejects.
 Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelParams& params);
+
+// The rectangles alone, drawn from `rng` as random_model draws them (training draws its
+// rectangle sets this way too; parameters are not checked here).
+std::array<std::vector<box::BoxRect>, kRepresentations> random_rectangles(const RandomModelParams& params,
+                                                                         codebook::SplitMix64& rng);
 
 }  // namespace matchboost::model

@@ -1,0 +1,102 @@
+#include "host/training/boosting.hpp"
+
+#include "host/codebook/splitmix64.hpp"
+#include "host/parallel.hpp"
+#include "host/training/stump_fit.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace matchboost::training {
+
+namespace {
+
+std::int32_t to_fixed(double v) { return static_cast<std::int32_t>(std::lround(v * static_cast<double>(model::kStumpOne))); }
+
+std::vector<FeatureDimension> draw_dimensions(const RectangleSets& rectangles,
+                                              const std::array<std::uint32_t, kRepresentations>& channels,
+                                              std::uint64_t seed, int round, int attempt, int count) {
+  // Round m's first draw uses stream m of the seed; redraws (attempt > 0) streams above 2^32.
+  const std::uint64_t stream = static_cast<std::uint64_t>(round) + (static_cast<std::uint64_t>(attempt) << 32);
+  codebook::SplitMix64 rng(codebook::derive_seed(seed, stream));
+  std::vector<FeatureDimension> out;
+  for (int k = 0; k < count; ++k) {
+    const auto r = static_cast<std::size_t>(rng.below(kRepresentations));
+    FeatureDimension d;
+    d.representation = static_cast<Representation>(r);
+    d.rectangle = static_cast<std::uint32_t>(rng.below(rectangles[r].size()));
+    d.channel = static_cast<std::uint32_t>(rng.below(channels[r]));
+    out.push_back(d);
+  }
+  return out;
+}
+
+}  // namespace
+
+BoostState initial_state(const TrainingSet& set) {
+  BoostState state;
+  const double positive = 0.5 / static_cast<double>(set.positives()), negative = 0.5 / static_cast<double>(set.negatives());
+  for (const MatchSample& s : set.samples()) state.weights.push_back(s.label > 0 ? positive : negative);
+  state.losses.push_back(1.0);
+  return state;
+}
+
+void boost(const TrainingSet& set, const RectangleSets& rectangles,
+           const std::array<std::uint32_t, kRepresentations>& channels, const BoostParams& params, BoostState& state,
+           const std::function<bool(const BoostState&)>& on_round) {
+  if (params.rounds < 0 || params.dimensions_per_round < 1 || params.max_thresholds < 1)
+    throw std::invalid_argument("boosting parameters out of range");
+  for (std::size_t r = 0; r < kRepresentations; ++r)
+    if (rectangles[r].empty() || channels[r] == 0) throw std::invalid_argument("boosting: a representation has no rectangle or channel");
+  const std::span<const MatchSample> samples = set.samples();
+  if (state.weights.size() != samples.size()) throw std::invalid_argument("boosting: the state belongs to another training set");
+  std::vector<std::int8_t> labels(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) labels[i] = samples[i].label;
+
+  std::vector<std::int32_t> outputs(samples.size());
+  // A draw whose every dimension is constant on the samples gives no split; the next
+  // draw of the same round is taken (attempt counts into the seed).
+  for (int round = static_cast<int>(state.stumps.size()); round < params.rounds; ++round) {
+    StumpFit best;
+    FeatureDimension chosen;
+    for (int attempt = 0; !best.valid; ++attempt) {
+      if (attempt == 100) throw std::runtime_error("boosting: 100 draws of feature dimensions gave no usable split");
+      const std::vector<FeatureDimension> dims =
+          draw_dimensions(rectangles, channels, params.seed, round, attempt, params.dimensions_per_round);
+      std::vector<StumpFit> fits(dims.size());
+      parallel_for(0, static_cast<std::ptrdiff_t>(dims.size()), [&](std::ptrdiff_t k) {
+        std::vector<float> values(samples.size());
+        set.evaluate(rectangles, dims[static_cast<std::size_t>(k)], values);
+        fits[static_cast<std::size_t>(k)] = fit_stump(values, labels, state.weights, params.max_thresholds);
+      });
+      for (std::size_t k = 0; k < dims.size(); ++k)
+        if (fits[k].valid && (!best.valid || fits[k].gain > best.gain)) {
+          best = fits[k];
+          chosen = dims[k];
+        }
+    }
+
+    model::Stump stump;
+    stump.representation = chosen.representation;
+    stump.rectangle = chosen.rectangle;
+    stump.channel = chosen.channel;
+    stump.theta = best.theta;
+    stump.b = to_fixed(best.below);
+    stump.a = to_fixed(best.above) - stump.b;
+    set.stump_outputs(rectangles, stump, outputs);
+
+    double total = 0.0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const double h = static_cast<double>(outputs[i]) / static_cast<double>(model::kStumpOne);
+      state.weights[i] *= std::exp(-static_cast<double>(labels[i]) * h);
+      total += state.weights[i];
+    }
+    for (double& w : state.weights) w /= total;
+    state.log_loss += std::log(total);
+    state.losses.push_back(std::exp(state.log_loss));
+    state.stumps.push_back(stump);
+    if (on_round && !on_round(state)) return;
+  }
+}
+
+}  // namespace matchboost::training

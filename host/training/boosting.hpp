@@ -1,0 +1,50 @@
+#pragma once
+// GentleBoost over the matching features (paper, "Training the classifier"; Friedman,
+// Hastie & Tibshirani 2000): each round draws `dimensions_per_round` random feature
+// dimensions (representation uniform, then rectangle and channel uniform), fits the
+// best stump of each on all samples (stump_fit.hpp), keeps the best, and reweights
+// w <- w exp(-z h). Positives and negatives start with equal total weight (the inverse
+// ratio of their counts), so the result does not depend on how many negatives were
+// drawn once there are enough.
+//
+// a and b are stored in fixed point (kStumpOne); the reweighting uses the stump's
+// fixed-point output on each sample as the cost-volume evaluators compute it, so the
+// loss recorded is the loss of exactly the model written.
+//
+// Deterministic: the dimensions of round m come from derive_seed(seed, m), each
+// dimension's fit is a fixed function of the data, and ties go to the first drawn. The
+// state after any round (stumps, weights, loss) is all a resumed run needs.
+#include "host/model/model.hpp"
+#include "host/training/training_set.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace matchboost::training {
+
+struct BoostParams {
+  int rounds = 5000;
+  int dimensions_per_round = 16;
+  int max_thresholds = 64;
+  std::uint64_t seed = 1;
+};
+
+struct BoostState {
+  std::vector<model::Stump> stumps;
+  std::vector<double> weights;  // per sample, normalised to sum 1
+  std::vector<double> losses;   // exponential training loss after each round (1 before the first)
+  double log_loss = 0.0;        // log of the last loss, accumulated exactly as the weights were normalised
+};
+
+// The state before the first round: equal total weight per class, no stumps.
+BoostState initial_state(const TrainingSet& set);
+
+// Runs rounds state.stumps.size() .. params.rounds - 1. After each round calls
+// on_round(state) (progress, checkpoints); it returns false to stop early (the state is
+// then consistent and resumable).
+void boost(const TrainingSet& set, const RectangleSets& rectangles,
+           const std::array<std::uint32_t, kRepresentations>& channels, const BoostParams& params, BoostState& state,
+           const std::function<bool(const BoostState&)>& on_round = {});
+
+}  // namespace matchboost::training

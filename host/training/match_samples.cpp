@@ -1,0 +1,131 @@
+#include "host/training/match_samples.hpp"
+
+#include "host/codebook/splitmix64.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+
+namespace matchboost::training {
+
+namespace {
+
+using codebook::SplitMix64;
+
+struct Pixel {
+  int x, y;
+};
+
+// Draws min(count, pixels.size()) distinct pixels (partial Fisher-Yates).
+std::vector<Pixel> draw_distinct(std::vector<Pixel> pixels, std::size_t count, SplitMix64& rng) {
+  count = std::min(count, pixels.size());
+  for (std::size_t i = 0; i < count; ++i) std::swap(pixels[i], pixels[i + rng.below(pixels.size() - i)]);
+  pixels.resize(count);
+  return pixels;
+}
+
+int uniform_int(SplitMix64& rng, int lo, int hi) {
+  return lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1)));
+}
+
+void sample_stereo(const datasets::GroundTruthPair& t, std::uint32_t pair, const SamplingParams& p, SplitMix64& rng,
+                   std::vector<MatchSample>& out) {
+  const cv::Mat& d = t.disparity;
+  if (d.type() != CV_32FC1 || d.size() != t.first.size())
+    throw std::invalid_argument(t.name + ": stereo training needs a CV_32FC1 disparity the size of the images");
+  std::vector<Pixel> known;
+  float d_max = 0.0f;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      const float v = d.at<float>(y, x);
+      if (!std::isfinite(v) || v < 0.0f || x - static_cast<int>(std::lround(v)) < 0) continue;
+      known.push_back({x, y});
+      d_max = std::max(d_max, v);
+    }
+  if (known.empty()) throw std::runtime_error(t.name + ": no pixel with a known disparity");
+  const int range = static_cast<int>(std::ceil(d_max));
+  for (const Pixel& q : draw_distinct(known, static_cast<std::size_t>(p.positives_per_pair), rng)) {
+    const int dg = static_cast<int>(std::lround(d.at<float>(q.y, q.x)));
+    out.push_back({pair, q.x, q.y, q.x - dg, q.y, 1});
+  }
+  const std::size_t negatives = (out.size()) * static_cast<std::size_t>(p.negatives_per_positive);
+  // Rejection sampling; a pixel with no admissible negative (tiny x) is simply redrawn.
+  for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
+    const Pixel q = known[rng.below(known.size())];
+    const float dg = d.at<float>(q.y, q.x);
+    const int dd = uniform_int(rng, 0, std::min(range, q.x));
+    if (std::fabs(static_cast<double>(dd) - static_cast<double>(dg)) <= p.margin) continue;
+    out.push_back({pair, q.x, q.y, q.x - dd, q.y, -1});
+    ++n;
+  }
+}
+
+void sample_flow(const datasets::GroundTruthPair& t, std::uint32_t pair, const SamplingParams& p, SplitMix64& rng,
+                 std::vector<MatchSample>& out) {
+  const cv::Mat& f = t.flow;
+  if (f.type() != CV_32FC2 || f.size() != t.first.size())
+    throw std::invalid_argument(t.name + ": flow training needs a CV_32FC2 flow the size of the images");
+  const int w = f.cols, h = f.rows;
+  std::vector<Pixel> known;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const cv::Vec2f v = f.at<cv::Vec2f>(y, x);
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1])) continue;
+      const long x2 = x + std::lround(v[0]), y2 = y + std::lround(v[1]);
+      if (x2 >= 0 && y2 >= 0 && x2 < w && y2 < h) known.push_back({x, y});
+    }
+  if (known.empty()) throw std::runtime_error(t.name + ": no pixel with a known flow inside the second image");
+  for (const Pixel& q : draw_distinct(known, static_cast<std::size_t>(p.positives_per_pair), rng)) {
+    const cv::Vec2f v = f.at<cv::Vec2f>(q.y, q.x);
+    out.push_back({pair, q.x, q.y, q.x + static_cast<int>(std::lround(v[0])), q.y + static_cast<int>(std::lround(v[1])), 1});
+  }
+  const std::size_t negatives = out.size() * static_cast<std::size_t>(p.negatives_per_positive);
+  for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
+    const Pixel q = known[rng.below(known.size())];
+    const cv::Vec2f v = f.at<cv::Vec2f>(q.y, q.x);
+    const int fx = uniform_int(rng, -p.flow_range, p.flow_range), fy = uniform_int(rng, -p.flow_range, p.flow_range);
+    const int x2 = q.x + fx, y2 = q.y + fy;
+    if (x2 < 0 || y2 < 0 || x2 >= w || y2 >= h) continue;
+    if (std::hypot(static_cast<double>(fx) - v[0], static_cast<double>(fy) - v[1]) <= p.margin) continue;
+    out.push_back({pair, q.x, q.y, x2, y2, -1});
+    ++n;
+  }
+}
+
+void sample_change(const datasets::GroundTruthPair& t, std::uint32_t pair, const SamplingParams& p, SplitMix64& rng,
+                   std::vector<MatchSample>& out) {
+  const cv::Mat& c = t.change;
+  if (c.type() != CV_8UC1 || c.size() != t.first.size())
+    throw std::invalid_argument(t.name + ": change training needs a CV_8UC1 change mask the size of the images");
+  std::vector<Pixel> known;
+  for (int y = 0; y < c.rows; ++y)
+    for (int x = 0; x < c.cols; ++x)
+      if (c.at<std::uint8_t>(y, x) != datasets::kChangeUnknown) known.push_back({x, y});
+  for (const Pixel& q : draw_distinct(known, static_cast<std::size_t>(p.change_per_pair), rng)) {
+    const bool changed = c.at<std::uint8_t>(q.y, q.x) == datasets::kChangeYes;
+    out.push_back({pair, q.x, q.y, q.x, q.y, static_cast<std::int8_t>(changed ? -1 : 1)});
+  }
+}
+
+}  // namespace
+
+std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, datasets::Task task, std::uint32_t pair,
+                                     const SamplingParams& params) {
+  if (params.positives_per_pair < 1 || params.negatives_per_positive < 1 || params.change_per_pair < 1 ||
+      params.flow_range < 0 || !(params.margin >= 0.0))
+    throw std::invalid_argument("sampling parameters out of range");
+  SplitMix64 rng(codebook::derive_seed(params.seed, pair));
+  std::vector<MatchSample> out;
+  switch (task) {
+    case datasets::Task::stereo: sample_stereo(truth, pair, params, rng, out); break;
+    case datasets::Task::flow: sample_flow(truth, pair, params, rng, out); break;
+    case datasets::Task::change: sample_change(truth, pair, params, rng, out); break;
+  }
+  std::sort(out.begin(), out.end(), [](const MatchSample& a, const MatchSample& b) {
+    return std::tie(a.y1, a.x1, a.y2, a.x2, a.label) < std::tie(b.y1, b.x1, b.y2, b.x2, b.label);
+  });
+  return out;
+}
+
+}  // namespace matchboost::training

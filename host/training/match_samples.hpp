@@ -1,0 +1,45 @@
+#pragma once
+// Training samples of the matching classifier (paper, "Training the classifier"): pixel
+// pairs (x1 in the first image, x2 in the second) labelled match (+1) or non-match (-1).
+//
+//  * stereo: positives (x, x - round(d_gt)) at pixels with known disparity; negatives
+//    (x, x - d) at random known pixels for random d in [0, d_max] with |d - d_gt| >
+//    margin. The default margin of 2 px is the bad-2 criterion: every negative is an
+//    answer the standard metric counts as wrong, while disparities within it (sub-pixel
+//    ground truth rounds to the positive by up to 0.5 px, and a shift of 1-2 px changes
+//    4 x 4-cell bag-of-words rectangles very little) are neither class.
+//  * flow: positives (x, x + round(f_gt)); negatives (x, x + f) for f uniform in
+//    [-range, range]^2 with |f - f_gt| > margin (Euclidean).
+//  * change: every pixel is (x, x); unchanged pixels are positives (they match),
+//    changed ones negatives; unknown pixels are skipped.
+//
+// Deterministic for a seed: one SplitMix64 stream per pair (derive_seed).
+#include "host/datasets/dataset.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace matchboost::training {
+
+struct MatchSample {
+  std::uint32_t pair = 0;  // index into the training pairs
+  std::int32_t x1 = 0, y1 = 0, x2 = 0, y2 = 0;
+  std::int8_t label = 1;  // +1 match, -1 non-match
+};
+
+struct SamplingParams {
+  std::uint64_t seed = 1;
+  int positives_per_pair = 1000;   // stereo, flow: at most this many positives per pair (all if fewer)
+  int negatives_per_positive = 50; // stereo, flow (paper: 50x as many negatives)
+  double margin = 2.0;             // stereo, flow: a negative is farther than this from the truth, pixels
+  int flow_range = 16;             // flow: negatives' flow components lie in [-range, range]
+  int change_per_pair = 20000;     // change: at most this many pixels per pair, either class
+};
+
+// Samples of one pair (its index `pair`), sorted by (y1, x1, y2, x2) so that feature
+// evaluation walks the integral images in memory order. Stereo negatives use
+// d_max = ceil(max d_gt) of the pair.
+std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, datasets::Task task, std::uint32_t pair,
+                                     const SamplingParams& params);
+
+}  // namespace matchboost::training

@@ -1,0 +1,143 @@
+#include "host/training/trainer.hpp"
+
+#include "host/classifier.hpp"
+#include "host/training/checkpoint.hpp"
+#include "host/training/training_set.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+
+namespace matchboost::training {
+
+namespace {
+
+const char* task_name(datasets::Task t) {
+  switch (t) {
+    case datasets::Task::stereo: return "stereo";
+    case datasets::Task::flow: return "flow";
+    case datasets::Task::change: return "change";
+  }
+  return "?";
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+// What a checkpoint must agree with: the configuration, the codebooks and the pairs.
+std::string fingerprint(const TrainConfig& config, const std::vector<codebook::Codebook>& codebooks,
+                        std::span<const datasets::GroundTruthPair> pairs) {
+  std::string names;
+  for (const datasets::GroundTruthPair& p : pairs) {
+    names += p.name;
+    names += ';';
+  }
+  const std::vector<unsigned char> books = codebook::encode_codebooks(codebooks);
+  const std::span<const unsigned char> name_bytes(reinterpret_cast<const unsigned char*>(names.data()), names.size());
+  char hashes[64];
+  std::snprintf(hashes, sizeof hashes, "%016llx/%016llx", static_cast<unsigned long long>(codebook::fnv1a64(books)),
+                static_cast<unsigned long long>(codebook::fnv1a64(name_bytes)));
+  std::string out = config_json(config);
+  out += ' ';
+  out += hashes;
+  return out;
+}
+
+}  // namespace
+
+std::string config_json(const TrainConfig& c) {
+  const SamplingParams& s = c.sampling;
+  const BoostParams& b = c.boost;
+  const model::RandomModelParams& r = c.rectangles;
+  std::string j = "{\"trainer\":\"gentleboost\",\"task\":\"" + std::string(task_name(c.task)) + "\"";
+  j += ",\"data\":" + quoted(c.data);
+  j += ",\"seed\":" + std::to_string(b.seed);
+  j += ",\"rounds\":" + std::to_string(b.rounds);
+  j += ",\"dimensions_per_round\":" + std::to_string(b.dimensions_per_round);
+  j += ",\"max_thresholds\":" + std::to_string(b.max_thresholds);
+  j += ",\"positives_per_pair\":" + std::to_string(s.positives_per_pair);
+  j += ",\"negatives_per_positive\":" + std::to_string(s.negatives_per_positive);
+  j += ",\"margin\":" + std::to_string(s.margin);
+  j += ",\"flow_range\":" + std::to_string(s.flow_range);
+  j += ",\"change_per_pair\":" + std::to_string(s.change_per_pair);
+  j += ",\"cell\":" + std::to_string(c.cell);
+  j += ",\"rectangles_per_representation\":" + std::to_string(r.rectangles_per_representation);
+  j += ",\"max_offset_cells\":" + std::to_string(r.max_offset_cells);
+  j += ",\"max_size_cells\":" + std::to_string(r.max_size_cells);
+  j += ",\"max_offset_pixels\":" + std::to_string(r.max_offset_pixels);
+  j += ",\"max_size_pixels\":" + std::to_string(r.max_size_pixels);
+  j += "}";
+  return j;
+}
+
+TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
+                              std::vector<codebook::Codebook> codebooks, const TrainConfig& config,
+                              const std::string& checkpoint_path, int checkpoint_every, const TrainCallbacks& callbacks,
+                              const std::function<bool()>& stop) {
+  if (pairs.empty()) throw std::invalid_argument("training: no training pairs");
+  if (checkpoint_every < 1) throw std::invalid_argument("training: checkpoint interval must be at least 1 round");
+  const std::string print = fingerprint(config, codebooks, pairs);
+
+  TrainRun run;
+  model::Model skeleton;
+  std::optional<BoostState> resumed_state;
+  if (!checkpoint_path.empty() && std::filesystem::exists(checkpoint_path)) {
+    Checkpoint c = load_checkpoint(checkpoint_path);
+    if (c.fingerprint != print)
+      throw std::runtime_error(checkpoint_path + ": checkpoint of a different training run (configuration, data or "
+                               "codebooks differ); remove it to start afresh");
+    skeleton = std::move(c.model);
+    resumed_state = std::move(c.state);
+    run.resumed = true;
+  } else {
+    skeleton.codebooks = std::move(codebooks);
+    skeleton.cell = config.cell;
+    model::RandomModelParams rect_params = config.rectangles;
+    codebook::SplitMix64 rng(codebook::derive_seed(config.boost.seed, 0x52454354u));  // "RECT"
+    skeleton.rectangles = model::random_rectangles(rect_params, rng);
+  }
+  skeleton.training_config = config_json(config);
+  model::validate(skeleton);
+
+  const TrainingSet set(pairs, config.task, stack_config_for(skeleton), config.sampling, callbacks.on_pair);
+  run.positives = set.positives();
+  run.negatives = set.negatives();
+  BoostState state = resumed_state ? std::move(*resumed_state) : initial_state(set);
+  if (state.weights.size() != set.samples().size())
+    throw std::runtime_error(checkpoint_path + ": checkpoint holds " + std::to_string(state.weights.size()) +
+                             " sample weights but the data gives " + std::to_string(set.samples().size()));
+
+  std::array<std::uint32_t, kRepresentations> channels{};
+  for (int r = 0; r < kRepresentations; ++r)
+    channels[static_cast<std::size_t>(r)] = model::channel_count(skeleton, static_cast<Representation>(r));
+
+  auto write_checkpoint = [&](const BoostState& s) {
+    if (checkpoint_path.empty()) return;
+    Checkpoint c{print, skeleton, s};
+    c.model.stumps = s.stumps;
+    save_checkpoint(checkpoint_path, c);
+  };
+  boost(set, skeleton.rectangles, channels, config.boost, state, [&](const BoostState& s) {
+    if (callbacks.on_round) callbacks.on_round(s);
+    const bool stopping = stop && stop();
+    if (stopping || s.stumps.size() % static_cast<std::size_t>(checkpoint_every) == 0) write_checkpoint(s);
+    return !stopping;
+  });
+  write_checkpoint(state);
+
+  run.model = std::move(skeleton);
+  run.model.stumps = state.stumps;
+  run.losses = state.losses;
+  model::validate(run.model);
+  return run;
+}
+
+}  // namespace matchboost::training

@@ -1,0 +1,87 @@
+#include "host/training/training_set.hpp"
+
+#include "host/training/stump_fit.hpp"
+#include "kernels_ref/soft_assign.hpp"
+
+#include <stdexcept>
+
+namespace matchboost::training {
+
+TrainingSet::TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datasets::Task task,
+                         const StackConfig& config, const SamplingParams& sampling,
+                         const std::function<void(std::size_t, std::size_t)>& on_pair) {
+  stacks_.reserve(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const datasets::GroundTruthPair& p = pairs[i];
+    std::vector<MatchSample> drawn = sample_pair(p, task, static_cast<std::uint32_t>(i), sampling);
+    if (drawn.empty()) throw std::runtime_error(p.name + ": no training sample could be drawn");
+    stacks_.push_back({RepresentationStack(p.first, config, StackPath::cpu_reference),
+                       RepresentationStack(p.second, config, StackPath::cpu_reference)});
+    for (const MatchSample& s : drawn) positives_ += s.label > 0 ? 1 : 0;
+    samples_.insert(samples_.end(), drawn.begin(), drawn.end());
+    if (on_pair) on_pair(i + 1, pairs.size());
+  }
+  if (positives_ == 0 || positives_ == samples_.size())
+    throw std::runtime_error("training needs samples of both classes; got " + std::to_string(positives_) +
+                             " positives of " + std::to_string(samples_.size()));
+}
+
+// Calls per_sample(i, sum1, sum2, area, unit) for every sample, with the exact box sums
+// over the common window (area 0 when it is empty) and the representation's
+// fixed-point unit for that sample's pair.
+template <typename PerSample>
+void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representation r, std::uint32_t rectangle,
+                                  std::uint32_t channel, PerSample&& per_sample) const {
+  const auto ri = static_cast<std::size_t>(r);
+  const box::BoxRect rect = rectangles[ri].at(rectangle);
+  std::uint32_t current = UINT32_MAX;
+  std::span<const std::uint32_t> plane1, plane2;
+  int gw = 0, gh = 0, cell = 1;
+  float unit = 1.0f;
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const MatchSample& s = samples_[i];
+    if (s.pair != current) {
+      current = s.pair;
+      const PairStacks& st = stacks_[s.pair];
+      const IntegralPlanes &p1 = st.first.host_integral(r), &p2 = st.second.host_integral(r);
+      if (channel >= static_cast<std::uint32_t>(p1.shape.channels))
+        throw std::out_of_range("training: channel " + std::to_string(channel) + " of a " +
+                                std::to_string(p1.shape.channels) + "-channel representation");
+      plane1 = p1.plane(static_cast<int>(channel));
+      plane2 = p2.plane(static_cast<int>(channel));
+      gw = p1.shape.grid_width();
+      gh = p1.shape.grid_height();
+      cell = p1.shape.cell;
+      unit = r == Representation::texton_mean ? static_cast<float>(st.first.texton_scale()) : static_cast<float>(kWeightOne);
+    }
+    const int p1x = s.x1 / cell, p1y = s.y1 / cell, p2x = s.x2 / cell, p2y = s.y2 / cell;
+    const box::BoxRect w = box::common_window(p1x, p1y, p2x, p2y, rect, gw, gh);
+    if (box::window_is_empty(w)) {
+      per_sample(i, 0, 0, 0, unit);
+      continue;
+    }
+    const box::Box b1 = box::box_at(p1x, p1y, w, gw, gh), b2 = box::box_at(p2x, p2y, w, gw, gh);
+    per_sample(i, box::box_sum(plane1, gw, b1), box::box_sum(plane2, gw, b2), box::box_area(b1), unit);
+  }
+}
+
+void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<float> values) const {
+  if (values.size() != samples_.size()) throw std::invalid_argument("training: one value per sample expected");
+  for_each_sample(rectangles, dim.representation, dim.rectangle, dim.channel,
+                  [&](std::size_t i, int sum1, int sum2, int area, float unit) {
+                    values[i] = area == 0 ? kAlwaysBelow
+                                          : static_cast<float>((static_cast<double>(sum1) - static_cast<double>(sum2)) /
+                                                               (static_cast<double>(area) * static_cast<double>(unit)));
+                  });
+}
+
+void TrainingSet::stump_outputs(const RectangleSets& rectangles, const model::Stump& stump,
+                                std::span<std::int32_t> out) const {
+  if (out.size() != samples_.size()) throw std::invalid_argument("training: one output per sample expected");
+  for_each_sample(rectangles, stump.representation, stump.rectangle, stump.channel,
+                  [&](std::size_t i, int sum1, int sum2, int area, float unit) {
+                    out[i] = box::stump_value(sum1, sum2, area, stump.theta * unit, stump.a, stump.b);
+                  });
+}
+
+}  // namespace matchboost::training

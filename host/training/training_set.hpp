@@ -1,0 +1,65 @@
+#pragma once
+// The training pairs' representation stacks and samples, and the classifier's feature
+// dimensions evaluated on every sample through the integral images (paper: "the large
+// dimensional feature representations are not kept in memory, but rather evaluated as
+// needed"). Feature values follow the evaluator's edge rule exactly (common window,
+// shaders/include/stump.inc), so what boosting fits is what the cost volume computes.
+#include "host/datasets/dataset.hpp"
+#include "host/model/model.hpp"
+#include "host/representation_stack.hpp"
+#include "host/training/match_samples.hpp"
+
+#include <array>
+#include <functional>
+#include <span>
+#include <vector>
+
+namespace matchboost::training {
+
+// One dimension of Phi(I1, x1) - Phi(I2, x2): a representation, one of its rectangles
+// and one of its channels.
+struct FeatureDimension {
+  Representation representation = Representation::texton_mean;
+  std::uint32_t rectangle = 0;
+  std::uint32_t channel = 0;
+};
+
+using RectangleSets = std::array<std::vector<box::BoxRect>, kRepresentations>;
+
+class TrainingSet {
+ public:
+  // Builds both stacks of every pair on the CPU reference path and draws its samples;
+  // `on_pair(i, count)` (optional) is called as each pair is done. Throws when a pair
+  // yields no sample.
+  TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datasets::Task task, const StackConfig& config,
+              const SamplingParams& sampling, const std::function<void(std::size_t, std::size_t)>& on_pair = {});
+
+  std::span<const MatchSample> samples() const { return samples_; }
+  std::size_t positives() const { return positives_; }
+  std::size_t negatives() const { return samples_.size() - positives_; }
+
+  // values[i] = mean over the common window of channel `dim.channel` at x1 in image 1
+  // minus the same at x2 in image 2, in the representation's real units (occurrences
+  // per cell, texton response units), for sample i; kAlwaysBelow where the window is
+  // empty.
+  void evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<float> values) const;
+
+  // out[i] = the stump's response on sample i in fixed point, computed exactly as the
+  // cost-volume evaluators do (box::stump_value with theta converted per image as
+  // stumps_for converts it).
+  void stump_outputs(const RectangleSets& rectangles, const model::Stump& stump, std::span<std::int32_t> out) const;
+
+ private:
+  struct PairStacks {
+    RepresentationStack first, second;
+  };
+  template <typename PerSample>
+  void for_each_sample(const RectangleSets& rectangles, Representation r, std::uint32_t rectangle,
+                       std::uint32_t channel, PerSample&& per_sample) const;
+
+  std::vector<PairStacks> stacks_;
+  std::vector<MatchSample> samples_;
+  std::size_t positives_ = 0;
+};
+
+}  // namespace matchboost::training

@@ -1,0 +1,197 @@
+// The boosted trainer: GentleBoost's stump fit on 1-D data, loss behaviour, determinism,
+// resuming from a checkpoint, and a tiny end-to-end stereo training that must beat a
+// random model on held-out synthetic pairs.
+#include "host/disparity.hpp"
+#include "host/io/atomic_file.hpp"
+#include "host/matcher.hpp"
+#include "host/model/random_model.hpp"
+#include "host/training/checkpoint.hpp"
+#include "host/training/stump_fit.hpp"
+#include "host/training/trainer.hpp"
+#include "stack_fixtures.hpp"
+#include "temp_folder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+namespace matchboost {
+namespace {
+
+using training::fit_stump;
+
+TEST(StumpFit, FindsTheSeparatingThresholdOfOneDimensionalData) {
+  codebook::SplitMix64 rng(5);
+  std::vector<float> values;
+  std::vector<std::int8_t> labels;
+  for (int i = 0; i < 4000; ++i) {
+    const float v = static_cast<float>(rng.unit());
+    values.push_back(v);
+    labels.push_back(v > 0.3f ? 1 : -1);
+  }
+  const std::vector<double> weights(values.size(), 1.0 / static_cast<double>(values.size()));
+  const training::StumpFit fit = fit_stump(values, labels, weights, 256);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_NEAR(fit.theta, 0.3f, 0.01f);
+  EXPECT_NEAR(fit.below, -1.0, 0.02);  // weighted label means of the two sides
+  EXPECT_NEAR(fit.above, 1.0, 0.02);
+}
+
+TEST(StumpFit, SidesAreWeightedLabelMeans) {
+  // Values 0..3, labels and weights chosen by hand; the best split is between 1 and 2.
+  const std::vector<float> values{0, 1, 2, 3, training::kAlwaysBelow};
+  const std::vector<std::int8_t> labels{-1, -1, 1, 1, 1};
+  const std::vector<double> weights{0.3, 0.2, 0.2, 0.2, 0.1};
+  const training::StumpFit fit = fit_stump(values, labels, weights);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_GT(fit.theta, 1.0f);
+  EXPECT_LT(fit.theta, 2.0f);
+  EXPECT_DOUBLE_EQ(fit.below, (-0.3 - 0.2 + 0.1) / 0.6);  // the empty-window sample is below every threshold
+  EXPECT_DOUBLE_EQ(fit.above, 1.0);
+}
+
+TEST(StumpFit, ConstantValuesGiveNoSplit) {
+  const std::vector<float> values(10, 2.0f);
+  const std::vector<std::int8_t> labels{1, -1, 1, -1, 1, -1, 1, -1, 1, -1};
+  const std::vector<double> weights(10, 0.1);
+  EXPECT_FALSE(fit_stump(values, labels, weights).valid);
+}
+
+// A left image and its right view at constant disparity d: right(x) = left(x + d), so
+// left x matches right x - d; the right view's last d columns are new texture. Known disparity everywhere the match exists.
+datasets::GroundTruthPair shifted_pair(int width, int height, int d, std::uint64_t seed) {
+  const cv::Mat wide = testing::textured_image(width + d, height, seed);
+  datasets::GroundTruthPair p;
+  p.name = "shift" + std::to_string(d) + "_" + std::to_string(seed);
+  p.first = wide(cv::Rect(0, 0, width, height)).clone();
+  p.second = wide(cv::Rect(d, 0, width, height)).clone();
+  p.disparity = cv::Mat(height, width, CV_32FC1, cv::Scalar(static_cast<float>(d)));
+  p.disparity.colRange(0, d).setTo(std::numeric_limits<float>::quiet_NaN());
+  return p;
+}
+
+struct TinyTraining {
+  std::vector<datasets::GroundTruthPair> pairs;
+  std::vector<codebook::Codebook> codebooks;
+  training::TrainConfig config;
+
+  TinyTraining() {
+    for (int k = 0; k < 3; ++k) pairs.push_back(shifted_pair(72, 48, 3 + 2 * k, 100 + static_cast<std::uint64_t>(k)));
+    const StackConfig stack = testing::sampled_config(pairs[0].first, 8);
+    codebooks.assign(stack.codebooks.begin(), stack.codebooks.end());
+    config.sampling.positives_per_pair = 300;
+    config.sampling.negatives_per_positive = 8;
+    config.boost.rounds = 24;
+    config.boost.dimensions_per_round = 8;
+    config.rectangles.rectangles_per_representation = 40;
+    config.rectangles.max_offset_cells = 3;
+    config.rectangles.max_size_cells = 3;
+    config.rectangles.max_offset_pixels = 8;
+    config.rectangles.max_size_pixels = 8;
+    config.data = "synthetic";
+  }
+};
+
+TEST(Boosting, LossStartsAtOneAndNeverRises) {
+  TinyTraining t;
+  const training::TrainRun run = training::train_matching_model(t.pairs, t.codebooks, t.config);
+  ASSERT_EQ(run.losses.size(), 25u);
+  EXPECT_EQ(run.losses.front(), 1.0);
+  for (std::size_t m = 1; m < run.losses.size(); ++m)
+    // GentleBoost's least-squares step never raises the exponential loss of a region (its
+    // step lies between 0 and twice the optimal one); rounding a and b to 2^-16 can, by
+    // far less than this relative slack.
+    EXPECT_LE(run.losses[m], run.losses[m - 1] * (1.0 + 1e-6)) << "round " << m;
+  EXPECT_LT(run.losses.back(), 0.6);
+  EXPECT_EQ(run.model.stumps.size(), 24u);
+  EXPECT_GT(run.positives, 0u);
+  EXPECT_EQ(run.negatives, 8 * run.positives);
+}
+
+TEST(Boosting, SameSeedSameModelBitForBit) {
+  TinyTraining t;
+  t.config.boost.rounds = 8;
+  const auto a = model::encode_model(training::train_matching_model(t.pairs, t.codebooks, t.config).model);
+  const auto b = model::encode_model(training::train_matching_model(t.pairs, t.codebooks, t.config).model);
+  EXPECT_EQ(a, b);
+  t.config.boost.seed = 2;
+  EXPECT_NE(a, model::encode_model(training::train_matching_model(t.pairs, t.codebooks, t.config).model));
+}
+
+TEST(Boosting, ResumedRunEqualsUninterruptedRun) {
+  TinyTraining t;
+  t.config.boost.rounds = 12;
+  testing::TempFolder folder("matchboost-training");
+  const std::string checkpoint = folder.file("train.ckpt");
+  const training::TrainRun whole = training::train_matching_model(t.pairs, t.codebooks, t.config);
+
+  int rounds_seen = 0;
+  const training::TrainRun partial = training::train_matching_model(
+      t.pairs, t.codebooks, t.config, checkpoint, 100, {}, [&] { return ++rounds_seen == 5; });
+  EXPECT_EQ(partial.model.stumps.size(), 5u);
+  const training::TrainRun resumed = training::train_matching_model(t.pairs, t.codebooks, t.config, checkpoint, 100);
+  EXPECT_TRUE(resumed.resumed);
+  EXPECT_EQ(model::encode_model(resumed.model), model::encode_model(whole.model));
+  EXPECT_EQ(resumed.losses, whole.losses);
+
+  training::TrainConfig other = t.config;
+  other.sampling.margin = 3.0;
+  EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, other, checkpoint), std::runtime_error);
+}
+
+TEST(Checkpoint, CorruptedFilesAreRejected) {
+  TinyTraining t;
+  t.config.boost.rounds = 2;
+  testing::TempFolder folder("matchboost-training");
+  const std::string path = folder.file("c.ckpt");
+  training::train_matching_model(t.pairs, t.codebooks, t.config, path);
+  std::string bytes = io::read_file(path);
+  const auto write = [&](const std::string& name, const std::string& content) {
+    const std::string p = folder.file(name);
+    io::write_file_atomically(p, std::span(reinterpret_cast<const unsigned char*>(content.data()), content.size()));
+    return p;
+  };
+  EXPECT_NO_THROW(training::load_checkpoint(path));
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x10);
+  EXPECT_THROW(training::load_checkpoint(write("flip.ckpt", flipped)), std::runtime_error);
+  EXPECT_THROW(training::load_checkpoint(write("short.ckpt", bytes.substr(0, bytes.size() - 9))), std::runtime_error);
+  std::string version = bytes;
+  version[8] = 2;
+  EXPECT_THROW(training::load_checkpoint(write("v2.ckpt", version)), std::runtime_error);
+}
+
+// Fraction of pixels whose winner-take-all disparity is within 1 px of the truth.
+double accuracy(const model::Model& m, const datasets::GroundTruthPair& p, int d_max) {
+  const Matcher matcher(m, {EvaluationPath::fast_cpu, "", false});
+  const std::vector<float> cost = matcher.cost_volume(p.first, p.second, stereo_candidates(0, d_max));
+  const cv::Mat d = winner_take_all({p.first.cols, p.first.rows, d_max + 1, 0, cost});
+  int good = 0, known = 0;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      const float truth = p.disparity.at<float>(y, x);
+      if (!std::isfinite(truth)) continue;
+      ++known;
+      good += std::fabs(d.at<float>(y, x) - truth) <= 1.0f ? 1 : 0;
+    }
+  return static_cast<double>(good) / known;
+}
+
+TEST(Training, TinyStereoModelBeatsARandomModelOnHeldOutPairs) {
+  TinyTraining t;
+  t.config.boost.rounds = 40;
+  const model::Model trained = training::train_matching_model(t.pairs, t.codebooks, t.config).model;
+  model::RandomModelParams random_params = t.config.rectangles;
+  random_params.stumps = 40;
+  const model::Model random = model::random_model(t.codebooks, random_params);
+  for (const int d : {4, 6}) {
+    const datasets::GroundTruthPair held_out = shifted_pair(72, 48, d, 900 + static_cast<std::uint64_t>(d));
+    const double trained_accuracy = accuracy(trained, held_out, 12), random_accuracy = accuracy(random, held_out, 12);
+    EXPECT_GT(trained_accuracy, 0.6) << "d = " << d;
+    EXPECT_GT(trained_accuracy, random_accuracy + 0.3) << "d = " << d;
+  }
+}
+
+}  // namespace
+}  // namespace matchboost
