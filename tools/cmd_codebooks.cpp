@@ -4,9 +4,7 @@
 // to one codebook file.
 
 #include "host/codebook/codebook.hpp"
-#include "host/codebook/kmeans.hpp"
-#include "host/codebook/sample_descriptors.hpp"
-#include "host/representation_stack.hpp"
+#include "host/codebook/vocabularies.hpp"
 #include "kernels_ref/soft_assign.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
@@ -51,19 +49,6 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// The rows of several sample matrices, one above the other.
-Eigen::MatrixXf stack_rows(const std::vector<Eigen::MatrixXf>& parts) {
-  Eigen::Index rows = 0;
-  for (const Eigen::MatrixXf& m : parts) rows += m.rows();
-  Eigen::MatrixXf all(rows, parts.front().cols());
-  Eigen::Index at = 0;
-  for (const Eigen::MatrixXf& m : parts) {
-    all.middleRows(at, m.rows()) = m;
-    at += m.rows();
-  }
-  return all;
-}
-
 // Splits comma-separated arguments ("a,b" -> {"a", "b"}).
 std::vector<std::string> split_list(const std::string& list) {
   std::vector<std::string> items;
@@ -103,79 +88,34 @@ int run_codebooks(std::span<char* const> args) {
   const std::vector<std::string> images = find_images(split_list(parser.get("images")), parser.get("match"));
   std::printf("codebooks: %zu training images, %d samples per image and descriptor\n", images.size(), per_image);
 
-  // Descriptors of every image, sampled at once: whole descriptor images do not fit
-  // in memory for a training set.
-  const DescriptorParams params;
+  codebook::VocabularyParams params;
+  params.words = words;
+  params.samples_per_image = per_image;
+  params.bandwidth_samples = bandwidth_samples;
+  params.max_iterations = parser.get_int("max-iterations");
   const bool progress_on_terminal = isatty(fileno(stdout)) != 0;
-  // Training samples, and separately drawn ones (another seed, so mostly other pixels)
-  // for the kernel widths: the median distance to the nearest word is biased low on the
-  // very samples k-means fitted.
-  std::array<std::vector<Eigen::MatrixXf>, kBagsOfWords> samples, held_out;
-  const auto held_out_per_image =
-      static_cast<std::size_t>((bandwidth_samples + static_cast<int>(images.size()) - 1) / static_cast<int>(images.size()));
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    const cv::Mat bgr = read_colour(images[i]);
-    const features::DescriptorImage texton = features::texton_responses(bgr, params.texton);
-    for (int bag = 0; bag < kBagsOfWords; ++bag) {
-      const features::DescriptorImage d = bag_descriptor(static_cast<Representation>(bag), bgr, params, texton);
-      const std::uint64_t seed = 2 * (kBagsOfWords * i + static_cast<std::size_t>(bag));
-      samples[static_cast<std::size_t>(bag)].push_back(
-          codebook::sample_descriptors(d, static_cast<std::size_t>(per_image), seed));
-      held_out[static_cast<std::size_t>(bag)].push_back(codebook::sample_descriptors(d, held_out_per_image, seed + 1));
-    }
-    if (progress_on_terminal) {
-      std::printf("\r  descriptors: %zu/%zu images (%.0f s)", i + 1, images.size(), seconds_since(start));
-      std::fflush(stdout);
-    }
-  }
-  std::printf("%s  descriptors of %zu images: %.1f s\n", progress_on_terminal ? "\n" : "", images.size(),
-              seconds_since(start));
-  const double descriptor_seconds = seconds_since(start);
-
-  codebook::KMeansParams kmeans;
-  kmeans.words = words;
-  kmeans.max_iterations = parser.get_int("max-iterations");
-  std::vector<codebook::Codebook> books;
+  std::vector<codebook::VocabularyReport> reports;
+  const std::vector<codebook::Codebook> books = codebook::train_vocabularies(
+      images.size(), [&](std::size_t i) { return read_colour(images[i]); }, params,
+      [&](std::size_t done, std::size_t total) {
+        if (progress_on_terminal) {
+          std::printf("\r  descriptors: %zu/%zu images (%.0f s)", done, total, seconds_since(start));
+          std::fflush(stdout);
+        }
+      },
+      &reports);
+  if (progress_on_terminal) std::printf("\n");
   JsonObject report;
-  report.add("images", static_cast<int>(images.size())).add("descriptor_s", descriptor_seconds);
-  for (int bag = 0; bag < kBagsOfWords; ++bag) {
-    Eigen::MatrixXf all = stack_rows(samples[static_cast<std::size_t>(bag)]);
-    Eigen::MatrixXf held = stack_rows(held_out[static_cast<std::size_t>(bag)]);
-    // Texton responses mix Lab Gaussians (~100 units) with derivatives and LoGs (a few
-    // units): cluster them per dimension in units of their standard deviation, so that
-    // every response counts. SIFT, LTP and self-similarity are normalised already.
-    std::vector<float> dim_scale;
-    if (static_cast<Representation>(bag) == Representation::texton_words) {
-      const Eigen::RowVectorXf mean = all.colwise().mean();
-      const Eigen::RowVectorXf deviation =
-          ((all.rowwise() - mean).array().square().colwise().sum() / static_cast<float>(all.rows())).sqrt();
-      for (Eigen::Index d = 0; d < deviation.size(); ++d) {
-        if (!(deviation[d] > 0.0f))
-          throw std::runtime_error("texton response " + std::to_string(d) + " does not vary over the training samples");
-        dim_scale.push_back(1.0f / deviation[d]);
-      }
-      const Eigen::Map<const Eigen::RowVectorXf> scale(dim_scale.data(), static_cast<Eigen::Index>(dim_scale.size()));
-      all = all.array().rowwise() * scale.array();
-      held = held.array().rowwise() * scale.array();
-    }
-    const auto bag_start = std::chrono::steady_clock::now();
-    codebook::KMeansReport km;
-    codebook::Codebook book = codebook::train_codebook(all, kmeans, kBagDescriptorNames[static_cast<std::size_t>(bag)], &km);
-    book.dim_scale = std::move(dim_scale);
-    // estimate_bandwidth takes descriptors as contiguous rows.
-    const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows_major = held;
-    book.sigma = estimate_bandwidth(std::span<const float>(rows_major.data(), static_cast<std::size_t>(rows_major.size())),
-                                    book.dims, {book.words, book.dims, book.centres});
-    const double bag_seconds = seconds_since(bag_start);
+  report.add("images", static_cast<int>(images.size()));
+  for (const codebook::VocabularyReport& r : reports) {
     std::printf("  %-8s %6lld samples x %3d dims -> %d words: %d iterations (%s), inertia %.4g, sigma %.4g, %.1f s\n",
-                book.descriptor.c_str(), static_cast<long long>(all.rows()), book.dims, book.words, km.iterations,
-                codebook::to_string(km.stopped), km.inertia, static_cast<double>(book.sigma), bag_seconds);
+                r.descriptor.c_str(), r.samples, r.dims, words, r.iterations, codebook::to_string(r.stopped), r.inertia,
+                r.sigma, r.seconds);
     JsonObject entry;
-    entry.add("samples", static_cast<long long>(all.rows())).add("dims", book.dims).add("iterations", km.iterations);
-    entry.add("stopped", codebook::to_string(km.stopped)).add("inertia", km.inertia);
-    entry.add("sigma", static_cast<double>(book.sigma)).add("seconds", bag_seconds);
-    report.add_raw(book.descriptor, entry.str());
-    books.push_back(std::move(book));
+    entry.add("samples", r.samples).add("dims", r.dims).add("iterations", r.iterations);
+    entry.add("stopped", codebook::to_string(r.stopped)).add("inertia", r.inertia);
+    entry.add("sigma", r.sigma).add("seconds", r.seconds);
+    report.add_raw(r.descriptor, entry.str());
   }
   codebook::save_codebooks(parser.get("out"), books);
   const double total = seconds_since(start);
