@@ -18,7 +18,8 @@ endif()
 
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# calib3d: StereoBM / StereoSGBM, video: DIS optical flow (the baselines of `matchboost eval`).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
@@ -63,6 +64,7 @@ file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/io/*.cpp
   ${CMAKE_SOURCE_DIR}/host/model/*.cpp
   ${CMAKE_SOURCE_DIR}/host/datasets/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/evaluation/*.cpp
   ${CMAKE_SOURCE_DIR}/host/training/*.cpp
   ${CMAKE_SOURCE_DIR}/host/crf/*.cpp
   ${CMAKE_SOURCE_DIR}/host/batch/*.cpp)
@@ -88,6 +90,9 @@ add_executable(matchboost
   tools/cmd_codebooks.cpp
   tools/cmd_match.cpp
   tools/cmd_random_model.cpp
+  tools/cmd_eval.cpp
+  tools/score_table.cpp
+  tools/stereo_scoring.cpp
   tools/matching.cpp
   tools/image_input.cpp
 )

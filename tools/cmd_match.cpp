@@ -1,6 +1,8 @@
 // `matchboost stereo`, `flow` and `change`: the classifier's cost volume over every
 // pixel and candidate, and what each problem derives from it (see README "Outputs").
 
+#include "host/datasets/readers.hpp"
+#include "host/datasets/scaling.hpp"
 #include "host/disparity.hpp"
 #include "host/io/flo.hpp"
 #include "host/io/kitti_png.hpp"
@@ -11,6 +13,7 @@
 #include "host/volume_decisions.hpp"
 #include "tools/commands.hpp"
 #include "tools/matching.hpp"
+#include "tools/stereo_scoring.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -28,6 +31,25 @@ namespace fs = std::filesystem;
 
 std::string in(const MatchResult& r, const char* name) { return (fs::path(r.out_dir) / name).string(); }
 
+// The accuracy rows of `stereo --truth`: the truth is at the inputs' full size and is
+// resized with them (nearest known pixel, disparities times the width ratio).
+void score_against_truth(const MatchResult& r, const StereoVolume& volume, const cv::Mat& truth_full,
+                         const std::string& truth_path, int d_max) {
+  const std::string left_path = r.left_path;
+  if (truth_full.size() != r.full_size)
+    throw std::runtime_error(truth_path + ": is " + std::to_string(truth_full.cols) + "x" + std::to_string(truth_full.rows) +
+                             " but the images are " + std::to_string(r.full_size.width) + "x" +
+                             std::to_string(r.full_size.height));
+  const cv::Mat truth = datasets::scale_disparity(truth_full, r.left.size());
+  std::printf("\naccuracy against %s (%dx%d; bad-N: |d - d_gt| > N px; holes filled as the KITTI devkit does):\n",
+              truth_path.c_str(), truth.cols, truth.rows);
+  ScoreTable table("stereo", stereo_score_columns());
+  table.print_header();
+  const std::string pair = fs::path(left_path).stem().string();
+  add_model_rows(table, pair, volume, truth, cv::Mat(), -1.0);
+  add_stereo_baseline_rows(table, pair, r.left, r.right, std::max(d_max, 0), truth, cv::Mat());
+}
+
 }  // namespace
 
 int run_stereo(std::span<char* const> args) {
@@ -38,11 +60,19 @@ int run_stereo(std::span<char* const> args) {
                         "(KITTI 16-bit, d * 256), valid.png and preview.png.");
   add_matching_options(parser);
   parser.option("min-disparity", "D", "0", "smallest disparity (may be negative)");
-  parser.option("max-disparity", "D", "63", "largest disparity");
+  parser.option("max-disparity", "D", "63", "largest disparity (at the --scale size)");
+  parser.option("truth", "FILE", "", "ground-truth disparity PNG (8 or 16 bit, 0 unknown): print bad-pixel rates of the\n"
+                "model, StereoSGBM and StereoBM against it");
+  parser.option("truth-scale", "K", "1", "disparity = --truth value / K, in pixels of the full-size images");
   if (!parser.parse(args, std::cout)) return 0;
   const int d_min = parser.get_int("min-disparity");
   const int d_max = parser.get_int("max-disparity");
   if (d_max < d_min) throw cli::UsageError("stereo: --max-disparity is below --min-disparity");
+  const double truth_scale = parser.get_double("truth-scale");
+  if (truth_scale <= 0.0) throw cli::UsageError("stereo: --truth-scale must be positive");
+  // Read before the (long) matching, so that a bad file fails at once.
+  const std::string truth_path = parser.get("truth");
+  const cv::Mat truth_full = truth_path.empty() ? cv::Mat() : datasets::read_grey_disparity(truth_path, truth_scale);
 
   MatchRequest request{"stereo", {}, {static_cast<std::size_t>(d_max - d_min + 1)},
                        "\"min_disparity\":" + std::to_string(d_min) + ",\"max_disparity\":" + std::to_string(d_max)};
@@ -60,6 +90,7 @@ int run_stereo(std::span<char* const> args) {
                 io::colourise_disparity(disparity, static_cast<float>(d_min), static_cast<float>(d_max)));
   std::printf("stereo: %.1f%% of pixels pass inverse matching; outputs in %s\n",
               100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()), r.out_dir.c_str());
+  if (!truth_full.empty()) score_against_truth(r, volume, truth_full, truth_path, d_max);
   return 0;
 }
 

@@ -13,5 +13,6 @@ int run_stereo(std::span<char* const> args);
 int run_flow(std::span<char* const> args);
 int run_change(std::span<char* const> args);
 int run_random_model(std::span<char* const> args);
+int run_eval(std::span<char* const> args);
 
 }  // namespace matchboost::tools

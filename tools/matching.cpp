@@ -1,5 +1,6 @@
 #include "tools/matching.hpp"
 
+#include "host/datasets/scaling.hpp"
 #include "host/matcher.hpp"
 #include "host/io/atomic_file.hpp"
 #include "host/io/npy.hpp"
@@ -27,6 +28,12 @@ std::string json_string(const std::string& s) {
   return out + "\"";
 }
 
+std::string json_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 class StageClock {
  public:
   void lap(const char* stage) {
@@ -47,6 +54,7 @@ void add_matching_options(cli::ArgParser& parser) {
   parser.option("model", "FILE", "", "classifier model (required; see assets/README.md)");
   parser.option("out", "DIR", "", "output folder, created if missing (required)");
   cli::add_device_option(parser);
+  parser.option("scale", "F", "1", "resize both images by F before matching (INTER_AREA when shrinking); outputs at that size");
   parser.option("volume-dtype", "float32|float16", "float32", "element type of cost.npy");
   parser.flag("cpu", "evaluate on the CPU reference instead of the Vulkan device");
   parser.flag("fast-cpu", "evaluate on the fast CPU path (bit-identical to the reference)");
@@ -66,10 +74,18 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
 
   StageClock clock;
   std::printf("%s: %s %s\n", request.mode.c_str(), left_path.c_str(), right_path.c_str());
-  const cv::Mat left = read_colour(left_path), right = read_colour(right_path);
+  const double scale = parser.get_double("scale");
+  if (scale <= 0.0) throw cli::UsageError(request.mode + ": --scale must be positive");
+  cv::Mat left = read_colour(left_path), right = read_colour(right_path);
   if (left.size() != right.size())
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
+  const cv::Size full_size = left.size();
+  if (const cv::Size size = datasets::scaled_size(left.size(), scale); size != left.size()) {
+    left = datasets::resize_image(left, size);
+    right = datasets::resize_image(right, size);
+    std::printf("  scaled to %dx%d\n", size.width, size.height);
+  }
   MatcherOptions options;
   options.path = parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
                  : parser.is_set("cpu")    ? EvaluationPath::reference
@@ -84,7 +100,7 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
 
   const bool terminal = isatty(fileno(stdout)) != 0;
   MatchTimings timings;
-  MatchResult result{left.cols, left.rows, {}, out_dir, left};
+  MatchResult result{left.cols, left.rows, {}, out_dir, left, right, full_size, left_path};
   result.cost = matcher.cost_volume(
       left, right, request.candidates,
       [&](int, int row_end) {
@@ -113,7 +129,7 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
   }
   shape_json += "]";
   const std::string sidecar = "{\"mode\":" + json_string(request.mode) + ",\"left\":" + json_string(left_path) +
-                              ",\"right\":" + json_string(right_path) + ",\"model\":" + json_string(model_path) +
+                              ",\"right\":" + json_string(right_path) + ",\"scale\":" + json_number(scale) + ",\"model\":" + json_string(model_path) +
                               ",\"model_hash\":" + json_string(model::model_hash(model)) + "," + request.candidate_json +
                               ",\"shape\":" + shape_json + ",\"dtype\":" + json_string(dtype) +
                               ",\"volume_written\":" + (write_volume ? "true" : "false") +

@@ -32,10 +32,12 @@ struct MatchResult {
   // cost[(y * width + x) * candidates + c].
   std::vector<float> cost;
   std::string out_dir;
-  cv::Mat left;  // the left / first image, for previews
+  cv::Mat left, right;  // the two images as matched (after --scale)
+  cv::Size full_size;   // their size as read
+  std::string left_path;
 };
 
-// Reads LEFT RIGHT (the two positional arguments) and --model, builds the stacks on
+// Reads LEFT RIGHT (the two positional arguments), resized by --scale, and --model, builds the stacks on
 // the chosen path, computes the volume, writes cost.npy (unless --no-volume) and
 // cost.json into --out, and prints a per-stage timing summary.
 MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& request);

@@ -33,6 +33,8 @@ struct PairEntry {
   std::string layout;  // e.g. "middlebury2006", "middlebury_v2", "kitti2012", "sintel", "flyingchairs", "cdnet", "levir"
   std::string first_path, second_path, truth_path;
   std::vector<std::string> extra_paths;  // layout-specific (masks, ROI, ...)
+  double truth_divisor = 1.0;  // stored ground-truth value / truth_divisor = pixels at stored size
+  int max_disparity = 0;       // stereo: the largest disparity at stored size, where the dataset says (0: it does not)
 };
 
 // Every pair under `root` (a dataset folder or a folder of them), recognised by layout,
@@ -40,8 +42,8 @@ struct PairEntry {
 std::vector<PairEntry> list_pairs(const std::string& root, Task task);
 
 // Reads and decodes one pair, images and ground truth resized by `scale` (1 = as stored;
-// disparities and flow vectors are multiplied by it). Throws std::runtime_error naming
-// the file and what is wrong.
+// disparities and flow vectors are multiplied by it; see scaling.hpp for how). Throws
+// std::runtime_error naming the file and what is wrong.
 GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale = 1.0);
 
 }  // namespace matchboost::datasets

@@ -1,0 +1,66 @@
+// KITTI stereo (cvlibs.net/datasets/kitti; devkit readme "Data format"): a folder with
+// the left and right images in two subfolders and 16-bit disparity PNGs (value / 256,
+// 0 invalid) for the frames that have ground truth:
+//  * 2012: colored_0/, colored_1/, disp_noc/, disp_occ/;
+//  * 2015: image_2/, image_3/, disp_noc_0/, disp_occ_0/.
+// The pair's disparity is disp_occ (every measured pixel); its non-occluded mask is where
+// disp_noc is valid. A folder with only one of the two uses that one (disp_noc alone is
+// both the disparity and the mask).
+#include "host/datasets/layouts.hpp"
+
+#include "host/io/kitti_png.hpp"
+
+namespace matchboost::datasets {
+
+namespace {
+
+struct KittiFolders {
+  const char *left, *right, *noc, *occ;
+};
+
+constexpr KittiFolders k2012{"colored_0", "colored_1", "disp_noc", "disp_occ"};
+constexpr KittiFolders k2015{"image_2", "image_3", "disp_noc_0", "disp_occ_0"};
+
+bool list_kitti(const Layout& layout, const KittiFolders& f, const fs::path& folder, const std::string& base,
+                std::vector<PairEntry>& out) {
+  std::error_code error;
+  if (!fs::is_directory(folder / f.left, error) || !fs::is_directory(folder / f.right, error)) return false;
+  const bool has_occ = fs::is_directory(folder / f.occ, error), has_noc = fs::is_directory(folder / f.noc, error);
+  if (!has_occ && !has_noc) return false;
+  const fs::path truth_folder = folder / (has_occ ? f.occ : f.noc);
+  for (const fs::path& truth : files_ending_with(truth_folder, ".png")) {
+    const fs::path name = truth.filename();
+    PairEntry e = make_entry(layout, base + "_" + name.stem().string(), folder / f.left / name, folder / f.right / name, truth);
+    required_file(e.first_path);
+    required_file(e.second_path);
+    if (has_noc) e.extra_paths.push_back(required_file((folder / f.noc / name).string()));
+    out.push_back(std::move(e));
+  }
+  return true;
+}
+
+GroundTruthPair read_kitti(const PairEntry& entry) {
+  GroundTruthPair pair;
+  read_images(entry, pair);
+  pair.disparity = io::read_kitti_disparity(required_file(entry.truth_path));
+  if (!entry.extra_paths.empty()) {
+    const cv::Mat noc = io::read_kitti_disparity(entry.extra_paths[0]);
+    require_size(noc, entry.extra_paths[0], pair.first, entry.first_path);
+    pair.nonoccluded = noc == noc;  // not NaN
+  }
+  return pair;
+}
+
+bool list_2012(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out) {
+  return list_kitti(kKitti2012, k2012, folder, base, out);
+}
+bool list_2015(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out) {
+  return list_kitti(kKitti2015, k2015, folder, base, out);
+}
+
+}  // namespace
+
+const Layout kKitti2012{"kitti2012", Task::stereo, list_2012, read_kitti};
+const Layout kKitti2015{"kitti2015", Task::stereo, list_2015, read_kitti};
+
+}  // namespace matchboost::datasets

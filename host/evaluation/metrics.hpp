@@ -1,0 +1,63 @@
+#pragma once
+// The standard error measures of the three problems, computed on the pixels that have
+// ground truth (NaN disparity / flow and kChangeUnknown labels are skipped):
+//  * stereo (Scharstein & Szeliski 2002; KITTI): the fraction of bad pixels, |d - d_gt|
+//    above 1, 2, 3 and 4 px, and the mean absolute error, over non-occluded and over all
+//    known pixels;
+//  * flow (Baker et al. 2011): the end-point error |f - f_gt|, its mean;
+//  * change (the paper's TimeLapse measures): pixel accuracy, and per class (change, no
+//    change) recall and precision with their averages.
+// An estimate must be dense where ground truth is known (fill holes first:
+// hole_filling.hpp); a missing value there is std::invalid_argument.
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <cstdint>
+
+namespace matchboost::evaluation {
+
+inline constexpr std::array<float, 4> kBadThresholds{1.0f, 2.0f, 3.0f, 4.0f};
+
+struct StereoScores {
+  // bad[k]: fraction of pixels with |d - d_gt| > kBadThresholds[k]. The non-occluded
+  // figures are NaN when the dataset has no non-occlusion mask.
+  std::array<double, 4> bad_nonoccluded{}, bad_all{};
+  double mae_nonoccluded = 0.0, mae_all = 0.0;
+  std::size_t pixels_nonoccluded = 0, pixels_all = 0;
+};
+
+// estimate, truth: CV_32FC1 disparities of one size; nonoccluded: CV_8UC1 (non-zero =
+// non-occluded) or empty.
+StereoScores score_disparity(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& nonoccluded);
+
+struct FlowScores {
+  double epe_all = 0.0, epe_nonoccluded = 0.0;  // mean end-point error; nonoccluded NaN without a mask
+  std::size_t pixels_all = 0, pixels_nonoccluded = 0;
+};
+
+// Per pixel |estimate - truth| (CV_32FC1), NaN where the truth is unknown.
+cv::Mat end_point_error(const cv::Mat& estimate, const cv::Mat& truth);
+// estimate, truth: CV_32FC2 (u, v); nonoccluded as for stereo.
+FlowScores score_flow(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& nonoccluded);
+
+// The confusion counts of a binary change decision; they add up over pairs.
+struct ChangeCounts {
+  std::uint64_t true_change = 0, false_change = 0, true_none = 0, false_none = 0;
+  ChangeCounts& operator+=(const ChangeCounts& o);
+};
+
+// predicted: CV_8UC1, non-zero = change; truth: datasets' kChangeNone / kChangeYes /
+// kChangeUnknown labels.
+ChangeCounts count_change(const cv::Mat& predicted, const cv::Mat& truth);
+
+struct ChangeScores {
+  double accuracy = 0.0;
+  double recall_change = 0.0, recall_none = 0.0, mean_recall = 0.0;
+  double precision_change = 0.0, precision_none = 0.0, mean_precision = 0.0;
+};
+
+// A ratio whose denominator is zero (no pixel of a class, or none predicted) is NaN, and
+// so is an average over it.
+ChangeScores change_scores(const ChangeCounts& counts);
+
+}  // namespace matchboost::evaluation

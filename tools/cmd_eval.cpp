@@ -1,0 +1,236 @@
+// `matchboost eval`: a model (and, with --baselines, OpenCV's classical methods) run on
+// every pair of a dataset folder and scored against its ground truth (README "Evaluating").
+
+#include "host/datasets/dataset.hpp"
+#include "host/disparity.hpp"
+#include "host/evaluation/baselines.hpp"
+#include "host/evaluation/metrics.hpp"
+#include "host/matcher.hpp"
+#include "host/volume_decisions.hpp"
+#include "tools/cli.hpp"
+#include "tools/commands.hpp"
+#include "tools/score_table.hpp"
+#include "tools/stereo_scoring.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+namespace matchboost::tools {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double, std::milli>(Clock::now() - since).count(); }
+
+// Added to the largest ground-truth disparity when the dataset states no range: ground
+// truth is sparse (occlusions, unknown pixels), so the true largest disparity may lie a
+// little above the largest known one.
+constexpr int kDisparityMargin = 8;
+
+struct EvalSettings {
+  datasets::Task task = datasets::Task::stereo;
+  std::string data, baseline_train;
+  double scale = 1.0;
+  bool baselines = false;
+  std::optional<int> max_disparity;  // --max-disparity, else from the dataset
+  int flow_range = 8, flow_stride = 1;
+};
+
+datasets::Task parse_task(const std::string& mode) {
+  if (mode == "stereo") return datasets::Task::stereo;
+  if (mode == "flow") return datasets::Task::flow;
+  if (mode == "change") return datasets::Task::change;
+  throw cli::UsageError("eval: --mode is stereo, flow or change, got '" + mode + "'");
+}
+
+int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
+  if (s.max_disparity) return *s.max_disparity;
+  if (entry.max_disparity > 0) return static_cast<int>(std::ceil(entry.max_disparity * s.scale));
+  double lo = 0, hi = 0;
+  cv::minMaxIdx(pair.disparity, &lo, &hi, nullptr, nullptr, pair.disparity == pair.disparity);
+  return static_cast<int>(std::ceil(hi)) + kDisparityMargin;
+}
+
+std::vector<ScoreColumn> columns(datasets::Task task) {
+  if (task == datasets::Task::stereo) return stereo_score_columns();
+  if (task == datasets::Task::flow) return {{"epe_all", false}, {"epe_noc", false}};
+  return {{"accuracy", true},         {"recall_change", true},    {"recall_none", true}, {"mean_recall", true},
+          {"precision_change", true}, {"precision_none", true}, {"mean_precision", true}};
+}
+
+std::vector<double> change_row(const evaluation::ChangeScores& s) {
+  return {s.accuracy, s.recall_change, s.recall_none, s.mean_recall, s.precision_change, s.precision_none, s.mean_precision};
+}
+
+std::vector<double> flow_row(const cv::Mat& flow, const datasets::GroundTruthPair& pair) {
+  const evaluation::FlowScores s = evaluation::score_flow(flow, pair.flow, pair.nonoccluded);
+  return {s.epe_all, s.epe_nonoccluded};
+}
+
+// The colour-difference threshold of the change baseline, from the training pairs.
+int train_abs_diff_threshold(const EvalSettings& s) {
+  if (s.baseline_train.empty())
+    throw cli::UsageError("eval: --mode change --baselines needs --baseline-train DIR (the colour-difference threshold is "
+                          "chosen on training pairs)");
+  evaluation::AbsDiffThreshold histogram;
+  for (const datasets::PairEntry& entry : datasets::list_pairs(s.baseline_train, datasets::Task::change)) {
+    const datasets::GroundTruthPair pair = datasets::load_pair(entry, datasets::Task::change, s.scale);
+    histogram.add(evaluation::colour_difference(pair.first, pair.second), pair.change);
+  }
+  const int threshold = histogram.best_threshold();
+  std::printf("absdiff: threshold %d (of 765) maximises the mean per-class recall on %s: %.2f%%\n", threshold,
+              s.baseline_train.c_str(), 100.0 * histogram.mean_recall(threshold));
+  return threshold;
+}
+
+class Evaluation {
+ public:
+  Evaluation(const EvalSettings& settings, const Matcher& matcher)
+      : s_(settings), matcher_(matcher), table_(settings.task == datasets::Task::stereo ? "stereo"
+                                                : settings.task == datasets::Task::flow ? "flow"
+                                                                                        : "change",
+                                                columns(settings.task)) {}
+
+  void run(const std::vector<datasets::PairEntry>& entries) {
+    const int threshold = s_.baselines && s_.task == datasets::Task::change ? train_abs_diff_threshold(s_) : 0;
+    table_.print_header();
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const datasets::PairEntry& entry = entries[i];
+      const datasets::GroundTruthPair pair = datasets::load_pair(entry, s_.task, s_.scale);
+      std::fprintf(stderr, "eval: [%zu/%zu] %s (%s, %dx%d)\n", i + 1, entries.size(), entry.name.c_str(), entry.layout.c_str(),
+                   pair.first.cols, pair.first.rows);
+      if (s_.task == datasets::Task::stereo) stereo(entry, pair);
+      if (s_.task == datasets::Task::flow) flow(pair);
+      if (s_.task == datasets::Task::change) change(pair, threshold);
+    }
+    if (s_.task == datasets::Task::change) {
+      // Pooled over every pixel of every pair: a per-pair recall is undefined where a
+      // pair has no changed pixel.
+      for (const auto& [method, counts] : change_counts_) table_.add_summary("pooled", method, change_row(evaluation::change_scores(counts)));
+    } else {
+      add_mean_rows(table_);
+    }
+  }
+
+  const ScoreTable& table() const { return table_; }
+
+ private:
+  void stereo(const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
+    const int d_max = pair_max_disparity(s_, entry, pair);
+    const auto start = Clock::now();
+    const std::vector<CandidateOffset> candidates = stereo_candidates(0, d_max);
+    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
+    const StereoVolume volume{pair.first.cols, pair.first.rows, d_max + 1, 0, cost};
+    add_model_rows(table_, pair.name, volume, pair.disparity, pair.nonoccluded, elapsed_ms(start));
+    if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, pair.disparity, pair.nonoccluded);
+  }
+
+  void flow(const datasets::GroundTruthPair& pair) {
+    auto start = Clock::now();
+    const std::vector<CandidateOffset> candidates = flow_candidates(s_.flow_range, s_.flow_stride);
+    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
+    const cv::Mat model = flow_winner_take_all(cost, pair.first.cols, pair.first.rows, candidates);
+    table_.add(pair.name, "model", flow_row(model, pair), elapsed_ms(start));
+    if (!s_.baselines) return;
+    start = Clock::now();
+    const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second);
+    const double dis_ms = elapsed_ms(start);
+    table_.add(pair.name, "dis", flow_row(dis, pair), dis_ms);
+  }
+
+  void change(const datasets::GroundTruthPair& pair, int threshold) {
+    auto start = Clock::now();
+    const std::vector<CandidateOffset> candidates = change_candidates();
+    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
+    const cv::Mat model = change_probability(cost, pair.first.cols, pair.first.rows) > 0.5;
+    add_change(pair, "model", model, elapsed_ms(start));
+    if (!s_.baselines) return;
+    start = Clock::now();
+    const cv::Mat absdiff = evaluation::threshold_difference(evaluation::colour_difference(pair.first, pair.second), threshold);
+    add_change(pair, "absdiff", absdiff, elapsed_ms(start));
+  }
+
+  void add_change(const datasets::GroundTruthPair& pair, const std::string& method, const cv::Mat& predicted, double ms) {
+    const evaluation::ChangeCounts counts = evaluation::count_change(predicted, pair.change);
+    table_.add(pair.name, method, change_row(evaluation::change_scores(counts)), ms);
+    auto it = std::find_if(change_counts_.begin(), change_counts_.end(), [&](const auto& m) { return m.first == method; });
+    if (it == change_counts_.end()) change_counts_.emplace_back(method, counts);
+    else it->second += counts;
+  }
+
+  const EvalSettings& s_;
+  const Matcher& matcher_;
+  ScoreTable table_;
+  std::vector<std::pair<std::string, evaluation::ChangeCounts>> change_counts_;
+};
+
+}  // namespace
+
+int run_eval(std::span<char* const> args) {
+  cli::ArgParser parser("eval",
+                        "Runs a model on every pair of a dataset folder (any layout of ../shared/data/README.md,\n"
+                        "found by walking the folder) and prints the standard error measures per pair and method,\n"
+                        "then their mean. Stereo: bad-1/2/3/4 px rates on non-occluded and on all known pixels, mean\n"
+                        "absolute error, of the unary winner-take-all ('model'; 'model_lrc' with the pixels that\n"
+                        "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
+                        "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
+                        "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
+                        "optical flow, or a thresholded colour difference.");
+  parser.option("mode", "stereo|flow|change", "stereo", "the problem");
+  parser.option("data", "DIR", "", "dataset folder (required)");
+  parser.option("model", "FILE", "", "classifier model (required)");
+  parser.option("scale", "F", "1", "resize images and ground truth by F (disparities and flow times F)");
+  parser.flag("baselines", "also run and score the OpenCV baselines on the same pairs");
+  parser.option("baseline-train", "DIR", "", "change --baselines: training pairs the colour-difference threshold is chosen on");
+  parser.flag("cpu", "evaluate on the CPU reference instead of the Vulkan device");
+  parser.flag("fast-cpu", "evaluate on the fast CPU path (bit-identical to the reference)");
+  cli::add_device_option(parser);
+  parser.option("max-disparity", "D", "auto",
+                "largest disparity at the --scale size; auto: the dataset's (middlebury_v2 info.txt, 2014 ndisp)\n"
+                "scaled, else ceil(largest ground truth) + 8");
+  parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
+  parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
+  parser.option("json", "FILE", "", "also write the rows as JSON Lines");
+  if (!parser.parse(args, std::cout)) return 0;
+
+  EvalSettings s;
+  s.task = parse_task(parser.get("mode"));
+  s.data = parser.get("data");
+  s.baseline_train = parser.get("baseline-train");
+  s.scale = parser.get_double("scale");
+  s.baselines = parser.is_set("baselines");
+  s.flow_range = parser.get_int("flow-range");
+  s.flow_stride = parser.get_int("flow-stride");
+  if (s.data.empty()) throw cli::UsageError("eval: --data DIR is required");
+  if (parser.get("model").empty()) throw cli::UsageError("eval: --model FILE is required");
+  if (s.scale <= 0.0) throw cli::UsageError("eval: --scale must be positive");
+  if (s.flow_range < 0 || s.flow_stride < 1) throw cli::UsageError("eval: --flow-range must be >= 0 and --flow-stride >= 1");
+  if (parser.get("max-disparity") != "auto") {
+    s.max_disparity = parser.get_int("max-disparity");
+    if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
+  }
+  if (parser.is_set("cpu") && parser.is_set("fast-cpu")) throw cli::UsageError("eval: --cpu and --fast-cpu exclude each other");
+
+  const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);
+  MatcherOptions options;
+  options.path = parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
+                 : parser.is_set("cpu")    ? EvaluationPath::reference
+                                           : EvaluationPath::vulkan;
+  options.device = parser.get("device");
+  const Matcher matcher(model::load_model(parser.get("model")), options);
+  std::printf("eval: %zu %s pairs in %s, model %s (%zu stumps), path %s, scale %g\n", entries.size(),
+              parser.get("mode").c_str(), s.data.c_str(), parser.get("model").c_str(), matcher.model().stumps.size(),
+              evaluation_path_name(options.path), s.scale);
+  if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
+
+  Evaluation evaluation(s, matcher);
+  evaluation.run(entries);
+  if (!parser.get("json").empty()) evaluation.table().write_json_lines(parser.get("json"));
+  return 0;
+}
+
+}  // namespace matchboost::tools

@@ -1,0 +1,34 @@
+#pragma once
+// Scoring disparity maps against ground truth the one way `matchboost eval --mode stereo`
+// and `matchboost stereo --truth` both do: density of the raw map, holes filled as the
+// KITTI devkit fills them, then the bad-pixel rates and mean absolute errors; and the
+// OpenCV baselines (StereoSGBM, StereoBM) run and scored on the same pair.
+#include "host/disparity.hpp"
+#include "tools/score_table.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace matchboost::tools {
+
+// bad1..4 over non-occluded and over all known pixels, MAE of both, density.
+std::vector<ScoreColumn> stereo_score_columns();
+
+// One row of stereo_score_columns for a raw disparity map (NaN = no estimate).
+std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded);
+
+// Adds the rows "model" (winner-take-all of the volume) and "model_lrc" (the same with
+// the pixels failing inverse matching as holes).
+void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume, const cv::Mat& truth,
+                    const cv::Mat& nonoccluded, double milliseconds);
+
+// Runs StereoSGBM and StereoBM over 0..max_disparity and adds their rows "sgbm", "bm".
+void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
+                              int max_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded);
+
+// Prints the "mean" row of every method of the table.
+void add_mean_rows(ScoreTable& table);
+
+}  // namespace matchboost::tools
