@@ -93,6 +93,7 @@ add_executable(matchboost
   tools/cmd_eval.cpp
   tools/score_table.cpp
   tools/stereo_scoring.cpp
+  tools/cmd_train.cpp
   tools/matching.cpp
   tools/image_input.cpp
 )

@@ -14,5 +14,6 @@ int run_flow(std::span<char* const> args);
 int run_change(std::span<char* const> args);
 int run_random_model(std::span<char* const> args);
 int run_eval(std::span<char* const> args);
+int run_train(std::span<char* const> args);
 
 }  // namespace matchboost::tools

@@ -1,0 +1,197 @@
+// `matchboost train`: learns the matching function (paper, "Training the classifier")
+// from dataset folders with ground truth, with checkpoints that a killed run resumes
+// from, and writes the model with its training configuration and loss curve inside.
+#include "host/codebook/codebook.hpp"
+#include "host/codebook/vocabularies.hpp"
+#include "host/datasets/dataset.hpp"
+#include "host/io/atomic_file.hpp"
+#include "host/training/trainer.hpp"
+#include "tools/cli.hpp"
+#include "tools/commands.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+namespace matchboost::tools {
+
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void request_stop(int) { g_stop_requested = true; }
+
+datasets::Task parse_task(const std::string& mode) {
+  if (mode == "stereo") return datasets::Task::stereo;
+  if (mode == "flow") return datasets::Task::flow;
+  if (mode == "change") return datasets::Task::change;
+  throw cli::UsageError("train: --mode is stereo, flow or change, got '" + mode + "'");
+}
+
+std::vector<std::string> split_commas(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// "12m05s" style durations for the progress line.
+std::string duration(double seconds) {
+  const long s = static_cast<long>(seconds + 0.5);
+  char text[32];
+  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  return text;
+}
+
+}  // namespace
+
+int run_train(std::span<char* const> args) {
+  cli::ArgParser parser("train",
+                        "Learn the matching classifier by GentleBoost on image pairs with ground truth: stereo\n"
+                        "(positives x <-> x - d_gt, negatives farther than --margin from it), optical flow\n"
+                        "(x <-> x + f_gt) or change detection (unchanged pixels match, changed ones do not).\n"
+                        "Every round draws --dimensions random feature dimensions, fits a stump to each on all\n"
+                        "samples through the integral images, and keeps the best. Ctrl-C (SIGINT) or SIGTERM\n"
+                        "stops after the current round with a checkpoint; the same command resumes.");
+  parser.option("mode", "stereo|flow|change", "stereo", "what the classifier matches");
+  parser.option("data", "DIRS", "", "comma-separated dataset folders (layouts: see README, Datasets); required");
+  parser.option("scale", "F", "1", "resize images and ground truth by this factor before training");
+  parser.option("codebooks", "FILE", "",
+                "use these vocabularies (a `matchboost codebooks` file) instead of training them on the pairs");
+  parser.option("words", "N", "512", "visual words per vocabulary when training them (paper: 512)");
+  parser.option("samples-per-image", "N", "3000", "descriptors per image and type for k-means");
+  parser.option("out", "MODEL", "", "model file to write (required)");
+  parser.option("checkpoint", "FILE", "", "checkpoint file (default: MODEL.ckpt)");
+  parser.option("checkpoint-every", "N", "100", "rounds between checkpoints");
+  parser.option("loss-log", "FILE", "", "CSV of round, loss, seconds (default: MODEL.loss.csv)");
+  parser.option("rounds", "M", "5000", "boosting rounds = stumps of the model");
+  parser.option("dimensions", "K", "16", "random feature dimensions tried per round");
+  parser.option("thresholds", "T", "64", "candidate thresholds per dimension (quantiles of the values)");
+  parser.option("positives-per-pair", "N", "1000", "stereo/flow: positives drawn per pair (all, if fewer)");
+  parser.option("negatives-per-positive", "N", "50", "stereo/flow: negatives per positive (paper: 50)");
+  parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
+  parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
+  parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");
+  parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
+  parser.option("seed", "S", "1", "seed of rectangles, samples and feature draws");
+  if (!parser.parse(args, std::cout)) return 0;
+
+  const std::string out = parser.get("out");
+  if (out.empty()) throw cli::UsageError("train: --out MODEL is required");
+  const std::vector<std::string> folders = split_commas(parser.get("data"));
+  if (folders.empty()) throw cli::UsageError("train: --data DIRS is required");
+  const double scale = parser.get_double("scale");
+  if (!(scale > 0.0)) throw cli::UsageError("train: --scale must be positive");
+  const int checkpoint_every = parser.get_int("checkpoint-every");
+  if (checkpoint_every < 1) throw cli::UsageError("train: --checkpoint-every must be at least 1");
+
+  training::TrainConfig config;
+  config.task = parse_task(parser.get("mode"));
+  config.boost.rounds = parser.get_int("rounds");
+  config.boost.dimensions_per_round = parser.get_int("dimensions");
+  config.boost.max_thresholds = parser.get_int("thresholds");
+  config.boost.seed = static_cast<std::uint64_t>(parser.get_int("seed"));
+  config.sampling.seed = config.boost.seed;
+  config.sampling.positives_per_pair = parser.get_int("positives-per-pair");
+  config.sampling.negatives_per_positive = parser.get_int("negatives-per-positive");
+  config.sampling.margin = parser.get_double("margin");
+  config.sampling.flow_range = parser.get_int("flow-range");
+  config.sampling.change_per_pair = parser.get_int("change-per-pair");
+  config.rectangles.rectangles_per_representation = parser.get_int("rectangles");
+  if (config.boost.rounds < 1 || config.boost.dimensions_per_round < 1 || config.boost.max_thresholds < 1 ||
+      config.rectangles.rectangles_per_representation < 1)
+    throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
+  config.data = parser.get("data") + " at scale " + parser.get("scale");
+
+  const auto start = std::chrono::steady_clock::now();
+  const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  std::vector<datasets::GroundTruthPair> pairs;
+  for (const std::string& folder : folders)
+    for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task))
+      pairs.push_back(datasets::load_pair(e, config.task, scale));
+  std::printf("train: %zu %s pairs from %s (scale %s)\n", pairs.size(), parser.get("mode").c_str(),
+              parser.get("data").c_str(), parser.get("scale").c_str());
+  std::vector<codebook::Codebook> codebooks;
+  if (!parser.get("codebooks").empty()) {
+    codebooks = codebook::load_codebooks(parser.get("codebooks"));
+  } else {
+    // Both images of every training pair, as `matchboost codebooks` would use them.
+    codebook::VocabularyParams vocabulary;
+    vocabulary.words = parser.get_int("words");
+    vocabulary.samples_per_image = parser.get_int("samples-per-image");
+    std::vector<codebook::VocabularyReport> reports;
+    codebooks = codebook::train_vocabularies(
+        2 * pairs.size(), [&](std::size_t i) { return i % 2 == 0 ? pairs[i / 2].first : pairs[i / 2].second; },
+        vocabulary, {}, &reports);
+    for (const codebook::VocabularyReport& r : reports)
+      std::printf("  vocabulary %-8s %d words from %lld samples, %d k-means iterations, %.1f s\n", r.descriptor.c_str(),
+                  vocabulary.words, r.samples, r.iterations, r.seconds);
+    std::printf("  vocabularies trained (%.0f s)\n", seconds());
+  }
+
+  const std::string checkpoint = parser.get("checkpoint").empty() ? out + ".ckpt" : parser.get("checkpoint");
+  const std::string loss_log = parser.get("loss-log").empty() ? out + ".loss.csv" : parser.get("loss-log");
+  const bool terminal = isatty(fileno(stdout)) != 0;
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+
+  std::vector<double> round_seconds;  // wall time at the end of each round of this process
+  std::size_t first_round = 0;
+  training::TrainCallbacks callbacks;
+  callbacks.on_pair = [&](std::size_t done, std::size_t total) {
+    if (terminal || done == total) {
+      std::printf("%s  features and samples: %zu/%zu pairs (%.0f s)%s", terminal ? "\r" : "", done, total, seconds(),
+                  done == total || !terminal ? "\n" : "");
+      std::fflush(stdout);
+    }
+  };
+  callbacks.on_round = [&](const training::BoostState& s) {
+    if (round_seconds.empty()) first_round = s.stumps.size() - 1;
+    round_seconds.push_back(seconds());
+    const std::size_t round = s.stumps.size(), done_here = round - first_round;
+    const double per_round = (round_seconds.back() - round_seconds.front()) / static_cast<double>(std::max<std::size_t>(1, done_here - 1));
+    const double eta = per_round * static_cast<double>(static_cast<std::size_t>(config.boost.rounds) - round);
+    const int width = 30, filled = static_cast<int>(width * static_cast<double>(round) / config.boost.rounds);
+    if (terminal) {
+      std::printf("\r  [%s%s] round %zu/%d  loss %.5f  ETA %s ", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                  std::string(static_cast<std::size_t>(width - filled), '.').c_str(), round, config.boost.rounds,
+                  s.losses.back(), duration(eta).c_str());
+      std::fflush(stdout);
+    } else if (round % 100 == 0 || round == static_cast<std::size_t>(config.boost.rounds)) {
+      std::printf("  round %zu/%d  loss %.5f  %.1f s  ETA %s\n", round, config.boost.rounds, s.losses.back(), seconds(),
+                  duration(eta).c_str());
+      std::fflush(stdout);
+    }
+  };
+  const training::TrainRun run = training::train_matching_model(pairs, std::move(codebooks), config, checkpoint,
+                                                                checkpoint_every, callbacks, [] { return g_stop_requested.load(); });
+  if (terminal) std::printf("\n");
+  std::printf("  %zu positives, %zu negatives%s\n", run.positives, run.negatives, run.resumed ? " (resumed from checkpoint)" : "");
+
+  // The loss curve: rounds of earlier processes (resumed) have no time of this process.
+  std::string csv = "round,loss,seconds\n";
+  for (std::size_t m = 0; m < run.losses.size(); ++m) {
+    csv += std::to_string(m) + ',' + std::to_string(run.losses[m]) + ',';
+    if (m > first_round && m - first_round - 1 < round_seconds.size()) csv += std::to_string(round_seconds[m - first_round - 1]);
+    csv += '\n';
+  }
+  io::write_file_atomically(loss_log, std::span(reinterpret_cast<const unsigned char*>(csv.data()), csv.size()));
+
+  if (g_stop_requested) {
+    std::printf("train: stopped after round %zu; checkpoint %s (rerun the same command to resume)\n",
+                run.model.stumps.size(), checkpoint.c_str());
+    return 130;
+  }
+  model::save_model(out, run.model);
+  std::printf("train: wrote %s (%zu stumps, final loss %.5f) in %.1f s; loss curve %s\n", out.c_str(),
+              run.model.stumps.size(), run.losses.back(), seconds(), loss_log.c_str());
+  return 0;
+}
+
+}  // namespace matchboost::tools
