@@ -1,0 +1,241 @@
+#include "kernels_ref/mean_field.hpp"
+
+#include "host/codebook/splitmix64.hpp"
+#include "host/parallel.hpp"
+#include "kernels_ref/local_planes.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace matchboost {
+
+namespace {
+
+constexpr int kMoments = 6;              // Q, xQ, yQ, x²Q, xyQ, y²Q per label
+constexpr double kTruncation = 5.0;      // standard deviations of the compatibility kept
+constexpr double kNegligibleMass = 1e-12;  // a_i(l') below this contributes nothing
+
+std::size_t index(std::size_t pixel, int labels, int label) {
+  return pixel * static_cast<std::size_t>(labels) + static_cast<std::size_t>(label);
+}
+
+void check_sizes(const CrfImage& image, std::span<const float> q, int labels, std::span<const float> slopes,
+                 std::span<const float> messages) {
+  const std::size_t n = image.pixels();
+  if (labels < 1 || image.colour.size() != 3 * n || q.size() != n * static_cast<std::size_t>(labels) ||
+      messages.size() != q.size() || !(slopes.empty() || slopes.size() == 2 * n))
+    throw std::invalid_argument("mean field: sizes of image (" + std::to_string(image.width) + "x" +
+                                std::to_string(image.height) + "), marginals, slopes and messages disagree");
+}
+
+// Pixel coordinates about the image centre: the second moments then stay small enough
+// in float for their differences (variances) to keep ~5 significant digits.
+double centred_x(const CrfImage& image, std::size_t i) {
+  return static_cast<double>(i % static_cast<std::size_t>(image.width)) - 0.5 * (image.width - 1);
+}
+double centred_y(const CrfImage& image, std::size_t i) {
+  return static_cast<double>(i / static_cast<std::size_t>(image.width)) - 0.5 * (image.height - 1);
+}
+
+}  // namespace
+
+std::vector<float> crf_features(const CrfImage& image, const CrfParams& params) {
+  if (!(params.sigma_loc > 0.0f) || !(params.sigma_app > 0.0f) || !(params.sigma_pln > 0.0f))
+    throw std::invalid_argument("CRF: sigma_app, sigma_loc and sigma_pln must be positive");
+  const std::size_t n = image.pixels();
+  std::vector<float> features(5 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    features[5 * i] = static_cast<float>(i % static_cast<std::size_t>(image.width)) / params.sigma_loc;
+    features[5 * i + 1] = static_cast<float>(i / static_cast<std::size_t>(image.width)) / params.sigma_loc;
+    for (std::size_t c = 0; c < 3; ++c) features[5 * i + 2 + c] = image.colour[3 * i + c] / params.sigma_app;
+  }
+  return features;
+}
+
+NormalisedFilter lattice_filter(const PermutohedralLattice& lattice) {
+  return [&lattice](std::span<const float> in, int channels, std::span<float> out) {
+    lattice.filter_normalised(in, channels, out);
+  };
+}
+
+NormalisedFilter brute_force_filter(std::span<const float> features, int dims) {
+  return [features, dims](std::span<const float> in, int channels, std::span<float> out) {
+    gaussian_filter_brute_force(features, dims, in, channels, out);
+  };
+}
+
+void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, std::span<const float> q, int labels,
+                       std::span<const float> slopes, float sigma_pln, std::span<float> messages) {
+  check_sizes(image, q, labels, slopes, messages);
+  const std::size_t n = image.pixels();
+  const auto ul = static_cast<std::size_t>(labels);
+  const double s2_plane = static_cast<double>(sigma_pln) * sigma_pln;
+  const bool planar = !slopes.empty();
+  const int moments = planar ? kMoments : 1;
+  const auto um = static_cast<std::size_t>(moments);
+
+  // Per pixel, moment k of label l at [k * labels + l].
+  std::vector<float> values(n * um * ul), filtered(values.size());
+  parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
+    const auto i = static_cast<std::size_t>(pi);
+    const auto x = static_cast<float>(centred_x(image, i)), y = static_cast<float>(centred_y(image, i));
+    const float factor[kMoments] = {1.0f, x, y, x * x, x * y, y * y};
+    for (std::size_t k = 0; k < um; ++k)
+      for (std::size_t l = 0; l < ul; ++l) values[(i * um + k) * ul + l] = factor[k] * q[i * ul + l];
+  });
+  filter(values, moments * labels, filtered);
+
+  parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
+    const auto i = static_cast<std::size_t>(pi);
+    const float* f = filtered.data() + i * um * ul;
+    float* out = messages.data() + i * ul;
+    std::fill_n(out, ul, 0.0f);
+    const double px = planar ? slopes[2 * i] : 0.0, py = planar ? slopes[2 * i + 1] : 0.0;
+    const double xi = centred_x(image, i), yi = centred_y(image, i);
+    for (int source = 0; source < labels; ++source) {
+      const double a = f[source];
+      if (!(a > kNegligibleMass)) continue;
+      double shift = 0.0, variance = 0.0;
+      if (planar) {
+        const auto at = [&](std::size_t k) { return static_cast<double>(f[k * ul + static_cast<std::size_t>(source)]) / a; };
+        const double ex = at(1), ey = at(2);
+        const double vxx = at(3) - ex * ex, vxy = at(4) - ex * ey, vyy = at(5) - ey * ey;
+        shift = px * (ex - xi) + py * (ey - yi);
+        variance = std::max(0.0, px * px * vxx + 2.0 * px * py * vxy + py * py * vyy);
+      }
+      const double s2 = s2_plane + variance, amplitude = a * std::sqrt(s2_plane / s2);
+      const double centre = source - shift, reach = kTruncation * std::sqrt(s2);
+      const int lo = std::max(0, static_cast<int>(std::ceil(centre - reach)));
+      const int hi = std::min(labels - 1, static_cast<int>(std::floor(centre + reach)));
+      for (int l = lo; l <= hi; ++l)
+        out[l] += static_cast<float>(amplitude * std::exp(-(l - centre) * (l - centre) / (2.0 * s2)));
+    }
+  });
+}
+
+void exact_messages(const CrfImage& image, const CrfParams& params, std::span<const float> q, int labels,
+                    std::span<const float> slopes, std::span<float> messages) {
+  check_sizes(image, q, labels, slopes, messages);
+  const std::size_t n = image.pixels();
+  const auto ul = static_cast<std::size_t>(labels);
+  const double loc = 1.0 / (2.0 * params.sigma_loc * params.sigma_loc);
+  const double app = 1.0 / (2.0 * params.sigma_app * params.sigma_app);
+  const double pln = 1.0 / (2.0 * params.sigma_pln * params.sigma_pln);
+  parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
+    const auto i = static_cast<std::size_t>(pi);
+    const double px = slopes.empty() ? 0.0 : slopes[2 * i], py = slopes.empty() ? 0.0 : slopes[2 * i + 1];
+    std::vector<double> sum(ul, 0.0);
+    double norm = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = centred_x(image, j) - centred_x(image, i), dy = centred_y(image, j) - centred_y(image, i);
+      double c2 = 0.0;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const double diff = static_cast<double>(image.colour[3 * i + c]) - image.colour[3 * j + c];
+        c2 += diff * diff;
+      }
+      const double k = std::exp(-(dx * dx + dy * dy) * loc - c2 * app);
+      norm += k;
+      const double shift = px * dx + py * dy;
+      for (std::size_t source = 0; source < ul; ++source) {
+        const double w = k * q[j * ul + source];
+        if (w == 0.0) continue;
+        for (std::size_t l = 0; l < ul; ++l) {
+          const double r = static_cast<double>(source) - static_cast<double>(l) - shift;
+          sum[l] += w * std::exp(-r * r * pln);
+        }
+      }
+    }
+    for (std::size_t l = 0; l < ul; ++l) messages[i * ul + l] = static_cast<float>(sum[l] / norm);
+  });
+}
+
+float mean_field_update(std::span<const float> unary, std::span<const float> messages, float weight, int labels,
+                        std::span<float> q) {
+  if (labels < 1 || unary.size() != q.size() || unary.size() % static_cast<std::size_t>(labels) != 0 ||
+      !(messages.empty() || messages.size() == q.size()))
+    throw std::invalid_argument("mean field update: unary, messages and marginals differ in size");
+  const auto ul = static_cast<std::size_t>(labels);
+  const std::size_t n = unary.size() / ul;
+  std::vector<float> row_change(n, 0.0f);
+  parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
+    const auto i = static_cast<std::size_t>(pi);
+    std::vector<double> energy(ul);
+    double least = INFINITY;
+    for (std::size_t l = 0; l < ul; ++l) {
+      energy[l] = unary[i * ul + l];
+      if (std::isfinite(energy[l]) && !messages.empty()) energy[l] -= static_cast<double>(weight) * messages[i * ul + l];
+      least = std::min(least, energy[l]);
+    }
+    double total = 0.0;
+    for (std::size_t l = 0; l < ul; ++l) {
+      energy[l] = std::isfinite(least) ? std::exp(-(energy[l] - least)) : 1.0;  // all excluded: uniform
+      total += energy[l];
+    }
+    float change = 0.0f;
+    for (std::size_t l = 0; l < ul; ++l) {
+      const auto updated = static_cast<float>(energy[l] / total);
+      change = std::max(change, std::abs(updated - q[i * ul + l]));
+      q[i * ul + l] = updated;
+    }
+    row_change[i] = change;
+  });
+  return n == 0 ? 0.0f : *std::max_element(row_change.begin(), row_change.end());
+}
+
+std::vector<int> argmax_labels(std::span<const float> q, int labels) {
+  const auto ul = static_cast<std::size_t>(labels);
+  std::vector<int> best(q.size() / ul, 0);
+  for (std::size_t i = 0; i < best.size(); ++i)
+    for (int l = 1; l < labels; ++l)
+      if (q[index(i, labels, l)] > q[index(i, labels, best[i])]) best[i] = l;
+  return best;
+}
+
+MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, int labels, const CrfParams& params,
+                           MessagePassing passing) {
+  const std::size_t n = image.pixels();
+  if (labels < 1 || unary.size() != n * static_cast<std::size_t>(labels) || image.colour.size() != 3 * n)
+    throw std::invalid_argument("mean field: the unary is not " + std::to_string(image.width) + " x " +
+                                std::to_string(image.height) + " x " + std::to_string(labels));
+  if (params.iterations < 0) throw std::invalid_argument("mean field: negative iteration count");
+  const std::vector<float> features = crf_features(image, params);
+  std::unique_ptr<PermutohedralLattice> lattice;
+  NormalisedFilter filter;
+  if (passing == MessagePassing::lattice) {
+    lattice = std::make_unique<PermutohedralLattice>(features, 5);
+    filter = lattice_filter(*lattice);
+  }
+  PlaneFitParams planes;
+  planes.sigma_app = params.sigma_app;
+  planes.sigma_loc = params.sigma_loc;
+  planes.samples = params.ransac_samples;
+  planes.hypotheses = params.ransac_hypotheses;
+
+  MeanFieldResult result;
+  result.q.assign(unary.size(), 0.0f);
+  mean_field_update(unary, {}, 0.0f, labels, result.q);
+  std::vector<float> messages(unary.size()), slopes;
+  for (int it = 0; it < params.iterations; ++it) {
+    const auto start = std::chrono::steady_clock::now();
+    if (params.planarity) {
+      planes.seed = codebook::derive_seed(params.seed, static_cast<std::uint64_t>(it));
+      slopes = fit_local_planes(image.width, image.height, image.colour, argmax_labels(result.q, labels), planes);
+    }
+    if (passing == MessagePassing::lattice)
+      filtered_messages(filter, image, result.q, labels, slopes, params.sigma_pln, messages);
+    else
+      exact_messages(image, params, result.q, labels, slopes, messages);
+    const float change = mean_field_update(unary, messages, params.weight, labels, result.q);
+    result.iteration_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    result.changes.push_back(change);
+    ++result.iterations;
+    if (change < params.convergence) break;
+  }
+  return result;
+}
+
+}  // namespace matchboost
