@@ -55,6 +55,9 @@ add_library(matchboost_core STATIC
   kernels_ref/soft_assign.cpp
   kernels_ref/bow_cells.cpp
   kernels_ref/stumps.cpp
+  kernels_ref/permutohedral.cpp
+  kernels_ref/local_planes.cpp
+  kernels_ref/mean_field.cpp
 )
 # CPU-only stages, one folder per kind of work.
 file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
@@ -84,9 +87,11 @@ add_executable(matchboost
   tools/cmd_devices.cpp
   tools/bench_rows.cpp
   tools/bench_stages.cpp
+  tools/bench_crf.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp
   tools/cmd_match.cpp
+  tools/crf_options.cpp
   tools/cmd_random_model.cpp
   tools/matching.cpp
   tools/image_input.cpp

@@ -111,8 +111,17 @@ void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, st
       const double centre = source - shift, reach = kTruncation * std::sqrt(s2);
       const int lo = std::max(0, static_cast<int>(std::ceil(centre - reach)));
       const int hi = std::min(labels - 1, static_cast<int>(std::floor(centre + reach)));
-      for (int l = lo; l <= hi; ++l)
-        out[l] += static_cast<float>(amplitude * std::exp(-(l - centre) * (l - centre) / (2.0 * s2)));
+      if (lo > hi) continue;
+      // exp(-(l - c)²/2s²) along l by recurrence (3 exp() per source label, not one per
+      // label): g(l+1) = g(l) r(l), r(l+1) = r(l) exp(-1/s²).
+      const double t = lo - centre;
+      double g = amplitude * std::exp(-t * t / (2.0 * s2)), ratio = std::exp(-(2.0 * t + 1.0) / (2.0 * s2));
+      const double step = std::exp(-1.0 / s2);
+      for (int l = lo; l <= hi; ++l) {
+        out[l] += static_cast<float>(g);
+        g *= ratio;
+        ratio *= step;
+      }
     }
   });
 }

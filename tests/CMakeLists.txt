@@ -35,3 +35,8 @@ matchboost_cli_test(codebooks_help 0 "--samples-per-image N.*default: 3000" code
 matchboost_cli_test(codebooks_missing_images 1 "/nonexistent/train: no such file or folder" codebooks --images /nonexistent/train)
 matchboost_cli_test(stereo_help 0 "usage: matchboost stereo LEFT RIGHT.*--max-disparity D.*default: 63" stereo --help)
 matchboost_cli_test(stereo_needs_model 2 "--model FILE is required" stereo a.png b.png --out /tmp/x)
+matchboost_cli_test(stereo_crf_help 0 "--crf-sigma-loc S.*default: 10.*--crf-iterations N.*default: 5" stereo --help)
+matchboost_cli_test(stereo_crf_bad_sigma 2 "--crf-sigma-app must be positive, got -1" stereo a.png b.png --out /tmp/x --crf-sigma-app -1)
+matchboost_cli_test(stereo_crf_both 2 "--crf and --no-crf exclude each other" stereo a.png b.png --out /tmp/x --crf --no-crf)
+matchboost_cli_test(bench_crf_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"reference\""
+  bench --json --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)

@@ -120,6 +120,29 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   EXPECT_EQ(io::read_image_unchanged(file("change/change.png")).size(), cv::Size(kWidth, kHeight));
 }
 
+TEST_F(MatchCommand, StereoCrfWritesRegularisedOutputsOnlyWhenAsked) {
+  const std::string common = "stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
+                             " --fast-cpu --no-volume --min-disparity 0 --max-disparity 5 --out ";
+  std::string log;
+  ASSERT_EQ(run(common + file("plain"), &log), 0) << log;
+  EXPECT_FALSE(fs::exists(file("plain/disparity_crf.pfm")));
+  ASSERT_EQ(run(common + file("crf") + " --crf --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
+  EXPECT_NE(log.find("stereo CRF: 2 mean-field iterations"), std::string::npos) << log;
+  const cv::Mat disparity = io::read_pfm(file("crf/disparity_crf.pfm"));
+  ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      // Disparities beyond x leave the right image: never the answer.
+      const float d = disparity.at<float>(y, x);
+      ASSERT_TRUE(d >= 0.0f && d <= static_cast<float>(std::min(x, 5))) << x << "," << y << ": " << d;
+    }
+  const cv::Mat confidence = io::read_image_unchanged(file("crf/confidence.png"));
+  EXPECT_EQ(confidence.type(), CV_8UC1);
+  EXPECT_EQ(confidence.size(), cv::Size(kWidth, kHeight));
+  EXPECT_EQ(confidence.at<std::uint8_t>(0, 0), 255);  // x = 0: only d = 0 is possible, entropy 0
+  EXPECT_EQ(io::read_image_unchanged(file("crf/preview_crf.png")).type(), CV_8UC3);
+}
+
 TEST_F(MatchCommand, BadInputFailsClearlyAndWritesNothing) {
   std::string log;
   EXPECT_EQ(run("stereo " + file("missing.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +

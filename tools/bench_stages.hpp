@@ -47,3 +47,18 @@ std::vector<BenchRow> bench_cost_volume(const vk::Context& context, const cv::Ma
                                         const StackConfig& config, const CostVolumeBenchOptions& options);
 
 }  // namespace matchboost::tools
+
+namespace matchboost::tools {
+
+struct CrfBenchOptions {
+  int labels = 64;
+  int iterations = 3;
+};
+
+// Mean-field iterations of the stereo CRF (host/crf/stereo_crf.hpp) on the pair with an
+// absolute-difference cost volume over `labels` disparities, without and with local
+// planarity: median ms per iteration and pixel-labels per second, CPU reference (no
+// device kernels yet).
+std::vector<BenchRow> bench_crf(const cv::Mat& left, const cv::Mat& right, const CrfBenchOptions& options);
+
+}  // namespace matchboost::tools

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <iomanip>
 
 namespace matchboost::cli {
@@ -98,6 +99,15 @@ int ArgParser::get_int(const std::string& name) const {
   const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), result);
   if (ec != std::errc() || end != v.data() + v.size())
     throw UsageError(command_ + ": --" + name + " expects an integer, got '" + v + "'");
+  return result;
+}
+
+double ArgParser::get_double(const std::string& name) const {
+  const std::string& v = at(name).value;
+  double result = 0.0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), result);
+  if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(result))
+    throw UsageError(command_ + ": --" + name + " expects a number, got '" + v + "'");
   return result;
 }
 

@@ -32,6 +32,7 @@ class ArgParser {
 
   const std::string& get(const std::string& name) const;
   int get_int(const std::string& name) const;  // throws UsageError if not an integer
+  double get_double(const std::string& name) const;  // throws UsageError if not a finite number
   bool is_set(const std::string& flag_name) const;
   const std::string& positional_value(std::size_t index) const;
 

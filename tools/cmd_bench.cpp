@@ -48,7 +48,10 @@ int run_bench(std::span<char* const> args) {
                         "            descriptors (CPU on both paths), soft assignment ('assign') and the five\n"
                         "            integral-image sets ('integral'), one run per path;\n"
                         "  costvolume  the stereo cost volume of a --cv-crop of the pair with a random model of\n"
-                        "            --cv-stumps stumps over --cv-disparities disparities (stump evaluations/s).\n"
+                        "            --cv-stumps stumps over --cv-disparities disparities (stump evaluations/s);\n"
+                        "  crf       mean-field iterations of the stereo CRF on the --cv-crop with an absolute-\n"
+                        "            difference volume of --crf-labels disparities, without and with planarity\n"
+                        "            (ms per iteration, pixel-labels/s; CPU reference only so far).\n"
                         "Every device result is checked against the reference. The shipped default pair is the\n"
                         "full-size Middlebury Aloe pair from Debian's opencv-doc.");
   parser.option("left", "PATH", kAloeLeft, "left image");
@@ -64,6 +67,8 @@ int run_bench(std::span<char* const> args) {
   parser.option("cv-crop", "WxH", "450x375", "costvolume: top-left crop of the pair (0x0 = whole images)");
   parser.option("cv-disparities", "D", "16", "costvolume: disparities 0 .. D-1");
   parser.option("cv-stumps", "M", "100", "costvolume: stumps of the random model (the paper: 5000)");
+  parser.option("crf-labels", "L", "64", "crf: disparities (labels)");
+  parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
   cli::add_device_option(parser);
   parser.flag("json", "print JSON Lines (one object per stage and path) instead of the table");
   parser.flag("validation", "enable the Vulkan validation layer; any message is an error");
@@ -76,7 +81,7 @@ int run_bench(std::span<char* const> args) {
   integral.repeat = parser.get_int("repeat");
   if (integral.channels < 1 || integral.grid_channels < 1 || integral.cell < 1 || integral.repeat < 1)
     throw cli::UsageError("bench: --channels, --grid-channels, --cell and --repeat must be positive");
-  bool run_integral = false, run_features = false, run_cost_volume = false;
+  bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false;
   {
     std::string list = parser.get("stages") + ",";
     for (std::size_t at; (at = list.find(',')) != std::string::npos; list.erase(0, at + 1)) {
@@ -84,7 +89,8 @@ int run_bench(std::span<char* const> args) {
       if (stage == "integral") run_integral = true;
       else if (stage == "features") run_features = true;
       else if (stage == "costvolume") run_cost_volume = true;
-      else if (!stage.empty()) throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume)");
+      else if (stage == "crf") run_crf = true;
+      else if (!stage.empty()) throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf)");
     }
   }
 
@@ -99,6 +105,10 @@ int run_bench(std::span<char* const> args) {
   int crop_w = 0, crop_h = 0;
   if (std::sscanf(parser.get("cv-crop").c_str(), "%dx%d", &crop_w, &crop_h) != 2 || crop_w < 0 || crop_h < 0)
     throw cli::UsageError("bench: --cv-crop expects WxH, got '" + parser.get("cv-crop") + "'");
+  CrfBenchOptions crf;
+  crf.labels = parser.get_int("crf-labels");
+  crf.iterations = parser.get_int("crf-iterations");
+  if (crf.labels < 1 || crf.iterations < 1) throw cli::UsageError("bench: --crf-labels and --crf-iterations must be positive");
   if (cost_volume.disparities < 1 || cost_volume.stumps < 0)
     throw cli::UsageError("bench: --cv-disparities must be positive and --cv-stumps not negative");
   const cv::Rect crop(0, 0, crop_w == 0 ? left.cols : std::min(crop_w, left.cols), crop_h == 0 ? left.rows : std::min(crop_h, left.rows));
@@ -114,6 +124,8 @@ int run_bench(std::span<char* const> args) {
   if (run_cost_volume)
     for (BenchRow& row : bench_cost_volume(context, left(crop).clone(), right(crop).clone(), config, cost_volume))
       rows.push_back(std::move(row));
+  if (run_crf)
+    for (BenchRow& row : bench_crf(left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());
 

@@ -1,6 +1,7 @@
 // `matchboost stereo`, `flow` and `change`: the classifier's cost volume over every
 // pixel and candidate, and what each problem derives from it (see README "Outputs").
 
+#include "host/crf/stereo_crf.hpp"
 #include "host/disparity.hpp"
 #include "host/io/flo.hpp"
 #include "host/io/kitti_png.hpp"
@@ -10,6 +11,7 @@
 #include "host/matcher.hpp"
 #include "host/volume_decisions.hpp"
 #include "tools/commands.hpp"
+#include "tools/crf_options.hpp"
 #include "tools/matching.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -35,13 +37,17 @@ int run_stereo(std::span<char* const> args) {
                         "Stereo matching: the cost of every left pixel x against right pixel x - d for d in\n"
                         "[min, max], then the winner-take-all disparity (sub-pixel) and the inverse-matching\n"
                         "validity mask. Writes cost.npy (H, W, D), cost.json, disparity.pfm, disparity.png\n"
-                        "(KITTI 16-bit, d * 256), valid.png and preview.png.");
+                        "(KITTI 16-bit, d * 256), valid.png and preview.png; with --crf also disparity_crf.pfm,\n"
+                        "confidence.png (255 x (1 - entropy of the marginals / log D)) and preview_crf.png.");
   add_matching_options(parser);
   parser.option("min-disparity", "D", "0", "smallest disparity (may be negative)");
   parser.option("max-disparity", "D", "63", "largest disparity");
+  add_crf_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
   const int d_min = parser.get_int("min-disparity");
   const int d_max = parser.get_int("max-disparity");
+  const bool crf = crf_enabled(parser);
+  const CrfParams crf_settings = crf_params(parser);
   if (d_max < d_min) throw cli::UsageError("stereo: --max-disparity is below --min-disparity");
 
   MatchRequest request{"stereo", {}, {static_cast<std::size_t>(d_max - d_min + 1)},
@@ -60,6 +66,15 @@ int run_stereo(std::span<char* const> args) {
                 io::colourise_disparity(disparity, static_cast<float>(d_min), static_cast<float>(d_max)));
   std::printf("stereo: %.1f%% of pixels pass inverse matching; outputs in %s\n",
               100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()), r.out_dir.c_str());
+  if (crf) {
+    const StereoCrfResult regularised = regularise_stereo(volume, r.left, valid, crf_settings);
+    write_stereo_crf_outputs(r.out_dir, regularised, d_min, d_max);
+    const MeanFieldResult& mf = regularised.mean_field;
+    double total_ms = 0.0;
+    for (const double ms : mf.iteration_ms) total_ms += ms;
+    std::printf("stereo CRF: %d mean-field iterations, %.1f ms each, last marginal change %.2g; disparity_crf.pfm\n",
+                mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0, mf.changes.empty() ? 0.0 : mf.changes.back());
+  }
   return 0;
 }
 

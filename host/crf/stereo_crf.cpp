@@ -1,0 +1,79 @@
+#include "host/crf/stereo_crf.hpp"
+
+#include "host/io/pfm.hpp"
+#include "host/io/png_bytes.hpp"
+#include "host/io/preview.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+namespace matchboost {
+
+std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid) {
+  if (valid.type() != CV_8UC1 || valid.cols != volume.width || valid.rows != volume.height)
+    throw std::invalid_argument("stereo CRF: the validity mask is not CV_8UC1 of the volume's size");
+  std::vector<float> unary(volume.cost.size());
+  std::size_t at = 0;
+  for (int y = 0; y < volume.height; ++y)
+    for (int x = 0; x < volume.width; ++x) {
+      const bool use = valid.at<std::uint8_t>(y, x) != 0;
+      for (int k = 0; k < volume.disparities; ++k, ++at) {
+        const float c = volume.cost[at];
+        unary[at] = !std::isfinite(c) ? INFINITY : use ? kUnaryPerCost * c : 0.0f;
+      }
+    }
+  return unary;
+}
+
+std::vector<float> crf_colour(const cv::Mat& bgr) {
+  if (bgr.type() != CV_8UC3) throw std::invalid_argument("stereo CRF: the image is not 8-bit, 3 channels");
+  std::vector<float> colour;
+  colour.reserve(bgr.total() * 3);
+  for (int y = 0; y < bgr.rows; ++y)
+    for (int x = 0; x < bgr.cols; ++x)
+      for (int c = 0; c < 3; ++c) colour.push_back(bgr.at<cv::Vec3b>(y, x)[c]);
+  return colour;
+}
+
+StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
+                                  const CrfParams& params) {
+  if (left_bgr.cols != volume.width || left_bgr.rows != volume.height)
+    throw std::invalid_argument("stereo CRF: the image is not the volume's size");
+  const std::vector<float> colour = crf_colour(left_bgr);
+  const std::vector<float> unary = stereo_unary(volume, valid);
+  StereoCrfResult result;
+  result.mean_field = mean_field({volume.width, volume.height, colour}, unary, volume.disparities, params);
+
+  // The marginals as a cost volume, -log Q, so the unary's decision rule applies.
+  const std::vector<float>& q = result.mean_field.q;
+  std::vector<float> neg_log(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) neg_log[i] = q[i] > 0.0f ? -std::log(q[i]) : NAN;
+  result.disparity = winner_take_all({volume.width, volume.height, volume.disparities, volume.d_min, neg_log});
+
+  result.confidence = cv::Mat(volume.height, volume.width, CV_32FC1);
+  const auto labels = static_cast<std::size_t>(volume.disparities);
+  const double max_entropy = std::log(static_cast<double>(std::max<std::size_t>(labels, 2)));
+  for (int y = 0; y < volume.height; ++y)
+    for (int x = 0; x < volume.width; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(volume.width) + static_cast<std::size_t>(x);
+      double entropy = 0.0;
+      for (std::size_t l = 0; l < labels; ++l)
+        if (q[i * labels + l] > 0.0f) entropy -= q[i * labels + l] * std::log(static_cast<double>(q[i * labels + l]));
+      result.confidence.at<float>(y, x) = static_cast<float>(std::clamp(1.0 - entropy / max_entropy, 0.0, 1.0));
+    }
+  return result;
+}
+
+void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max) {
+  const std::filesystem::path out(dir);
+  io::write_pfm((out / "disparity_crf.pfm").string(), result.disparity);
+  cv::Mat confidence;
+  result.confidence.convertTo(confidence, CV_8UC1, 255.0);
+  io::write_png((out / "confidence.png").string(), confidence);
+  // A single-disparity range still gets a valid colour scale.
+  io::write_png((out / "preview_crf.png").string(),
+                io::colourise_disparity(result.disparity, static_cast<float>(d_min), static_cast<float>(std::max(d_max, d_min + 1))));
+}
+
+}  // namespace matchboost

@@ -1,0 +1,42 @@
+#pragma once
+// The paper's regularisation of a stereo cost volume: the fully connected CRF with local
+// planarity (kernels_ref/mean_field.hpp) over the disparities of the volume, with the
+// unary from the classifier and the kernels on the left image's colours.
+
+#include "host/disparity.hpp"
+#include "kernels_ref/mean_field.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace matchboost {
+
+// Unary energy per unit of cost. cost = -H and boosting's H approximates half the
+// log-odds of a match (Friedman et al. 2000), so P(match) ∝ exp(2 H) = exp(-2 cost).
+inline constexpr float kUnaryPerCost = 2.0f;
+
+// Unary energies, pixels x disparities: kUnaryPerCost x cost where the pixel passes
+// inverse matching (valid != 0); 0 for every candidate of a pixel that fails it (the
+// paper: its classifier responses are ignored). Candidates outside the right image (NaN
+// cost) are excluded (+inf) either way. valid: CV_8UC1 of the volume's size.
+std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid);
+
+// B, G, R of a CV_8UC3 image as floats, pixels x 3: the CRF's appearance feature.
+std::vector<float> crf_colour(const cv::Mat& bgr);
+
+struct StereoCrfResult {
+  MeanFieldResult mean_field;  // marginals (pixels x disparities), iterations, timings
+  cv::Mat disparity;           // CV_32FC1: winner-take-all on -log Q with sub-pixel refinement
+  cv::Mat confidence;          // CV_32FC1 in [0, 1]: 1 - entropy(Q) / log(disparities)
+};
+
+// Throws std::invalid_argument when the image or mask does not match the volume.
+StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
+                                  const CrfParams& params);
+
+// disparity_crf.pfm, confidence.png (confidence x 255) and preview_crf.png in `dir`.
+void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max);
+
+}  // namespace matchboost

@@ -1,0 +1,44 @@
+#include "tools/crf_options.hpp"
+
+namespace matchboost::tools {
+
+namespace {
+
+float positive(const cli::ArgParser& parser, const std::string& name) {
+  const double v = parser.get_double(name);
+  if (!(v > 0.0)) throw cli::UsageError("--" + name + " must be positive, got " + parser.get(name));
+  return static_cast<float>(v);
+}
+
+}  // namespace
+
+void add_crf_options(cli::ArgParser& parser) {
+  const CrfParams d;
+  parser.flag("crf", "regularise with the fully connected CRF (writes disparity_crf.pfm, confidence.png, preview_crf.png)");
+  parser.flag("no-crf", "no regularisation (the default for now)");
+  parser.option("crf-sigma-app", "S", std::to_string(static_cast<int>(d.sigma_app)), "CRF colour kernel width, 8-bit units");
+  parser.option("crf-sigma-loc", "S", std::to_string(static_cast<int>(d.sigma_loc)), "CRF spatial kernel width, pixels");
+  parser.option("crf-sigma-pln", "S", std::to_string(static_cast<int>(d.sigma_pln)), "CRF label-compatibility (plane) width, disparities");
+  parser.option("crf-weight", "W", std::to_string(static_cast<int>(d.weight)), "CRF pairwise weight, in unary energy units (unary = 2 x cost)");
+  parser.option("crf-iterations", "N", std::to_string(d.iterations), "CRF mean-field iterations at most (stops earlier once marginals move < 1e-3)");
+  parser.flag("crf-no-planarity", "CRF without local planes (plain Gaussian label compatibility)");
+}
+
+bool crf_enabled(const cli::ArgParser& parser) {
+  if (parser.is_set("crf") && parser.is_set("no-crf")) throw cli::UsageError("--crf and --no-crf exclude each other");
+  return parser.is_set("crf");
+}
+
+CrfParams crf_params(const cli::ArgParser& parser) {
+  CrfParams p;
+  p.sigma_app = positive(parser, "crf-sigma-app");
+  p.sigma_loc = positive(parser, "crf-sigma-loc");
+  p.sigma_pln = positive(parser, "crf-sigma-pln");
+  p.weight = positive(parser, "crf-weight");
+  p.iterations = parser.get_int("crf-iterations");
+  if (p.iterations < 0) throw cli::UsageError("--crf-iterations must be >= 0");
+  p.planarity = !parser.is_set("crf-no-planarity");
+  return p;
+}
+
+}  // namespace matchboost::tools
