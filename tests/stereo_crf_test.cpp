@@ -1,0 +1,86 @@
+// The stereo CRF (host/crf/stereo_crf.hpp) on a real pair: Middlebury tsukuba from
+// ../shared/data with a plain absolute-difference unary (no trained model needed).
+
+#include "host/crf/stereo_crf.hpp"
+#include "host/disparity.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace matchboost {
+namespace {
+
+constexpr const char* kTsukuba = "/work/shared/data/stereo/eval/middlebury_v2/tsukuba";
+
+// At half resolution (truth = value / 32): the fraction of non-occluded ground-truth
+// pixels off by more than 1 half-resolution pixel, i.e. bad-2 at full resolution.
+double bad2(const cv::Mat& disparity, const cv::Mat& truth, const cv::Mat& nonocc) {
+  int bad = 0, counted = 0;
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = 0; x < truth.cols; ++x) {
+      if (nonocc.at<std::uint8_t>(y, x) != 255 || truth.at<std::uint8_t>(y, x) == 0) continue;
+      ++counted;
+      const float d = disparity.at<float>(y, x), t = truth.at<std::uint8_t>(y, x) / 32.0f;
+      bad += !(std::abs(d - t) <= 1.0f);
+    }
+  return static_cast<double>(bad) / counted;
+}
+
+TEST(StereoCrf, RegularisesARealPairAndConverges) {
+  const std::filesystem::path dir(kTsukuba);
+  if (!std::filesystem::exists(dir / "imL.png")) GTEST_SKIP() << kTsukuba << " is absent (see ../shared/data/README.md)";
+  // Half resolution (192 x 144, disparities 0..7) keeps the test to about a second.
+  const auto half = [](const cv::Mat& image, int interpolation) {
+    cv::Mat out;
+    cv::resize(image, out, cv::Size(image.cols / 2, image.rows / 2), 0, 0, interpolation);
+    return out;
+  };
+  const cv::Mat left = half(cv::imread((dir / "imL.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
+  const cv::Mat right = half(cv::imread((dir / "imR.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
+  const cv::Mat truth = half(cv::imread((dir / "groundtruth.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
+  const cv::Mat nonocc = half(cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
+  const int labels = 8;
+  // Sum of absolute B, G, R differences over a 3x3 window, / 64 (a weak unary).
+  cv::Mat left_f, right_f;
+  left.convertTo(left_f, CV_32FC3);
+  right.convertTo(right_f, CV_32FC3);
+  std::vector<float> cost(left.total() * labels, NAN);
+  for (int d = 0; d < labels; ++d) {
+    cv::Mat shifted(right_f.size(), CV_32FC3, cv::Scalar::all(0)), difference, summed;
+    right_f(cv::Rect(0, 0, right.cols - d, right.rows)).copyTo(shifted(cv::Rect(d, 0, right.cols - d, right.rows)));
+    cv::absdiff(left_f, shifted, difference);
+    cv::blur(difference, summed, cv::Size(3, 3));
+    for (int y = 0; y < left.rows; ++y)
+      for (int x = d; x < left.cols; ++x) {
+        const cv::Vec3f v = summed.at<cv::Vec3f>(y, x);
+        cost[(static_cast<std::size_t>(y * left.cols + x)) * labels + static_cast<std::size_t>(d)] = (v[0] + v[1] + v[2]) / 64.0f;
+      }
+  }
+  const StereoVolume volume{left.cols, left.rows, labels, 0, cost};
+  const cv::Mat unary_disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
+  CrfParams params;
+  params.sigma_loc = 5.0f;  // the default 10 px at full resolution
+  params.iterations = 5;
+  params.convergence = 0.0f;
+  const StereoCrfResult crf = regularise_stereo(volume, left, valid, params);
+  params.planarity = false;
+  const StereoCrfResult flat = regularise_stereo(volume, left, valid, params);
+  const double unary_bad = bad2(unary_disparity, truth, nonocc), crf_bad = bad2(crf.disparity, truth, nonocc);
+  const double flat_bad = bad2(flat.disparity, truth, nonocc);
+  const std::vector<float>& changes = crf.mean_field.changes;
+  std::printf("tsukuba / 2, 3x3 SAD unary, bad-2 (full-res px): unary %.1f%%, CRF %.1f%%, CRF + planarity %.1f%%; "
+              "largest marginal change per iteration %.3f .. %.3f\n",
+              100 * unary_bad, 100 * flat_bad, 100 * crf_bad, changes.front(), changes.back());
+  EXPECT_LT(flat_bad, 0.8 * unary_bad);
+  EXPECT_LT(crf_bad, 0.8 * unary_bad);
+  EXPECT_LT(changes.back(), changes.front());
+}
+
+}  // namespace
+}  // namespace matchboost
