@@ -6,6 +6,7 @@
 #include "host/io/preview.hpp"
 
 #include "file_format_helpers.hpp"
+#include "shared_data.hpp"
 #include "temp_folder.hpp"
 
 #include <gtest/gtest.h>
@@ -323,12 +324,7 @@ TEST_F(IoPreview, WritePngIsAtomicAndReadable) {
 
 // ---- the real files in ../shared/data ----
 
-// MATCHBOOST_SHARED_DIR, else ../shared/data beside the repository (the parent of tests/).
-fs::path shared_data_dir() {
-  if (const char* dir = std::getenv("MATCHBOOST_SHARED_DIR"); dir != nullptr && *dir != '\0') return dir;
-  const fs::path repo = fs::path(__FILE__).parent_path().parent_path();
-  return repo.parent_path() / "shared" / "data";
-}
+using testing::shared_data_dir;
 
 // The KITTI devkit keeps its demo files in matlab_data/; accept them beside the readme too.
 fs::path kitti_devkit_file(const std::string& name) {

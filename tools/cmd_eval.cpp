@@ -2,6 +2,7 @@
 // every pair of a dataset folder and scored against its ground truth (README "Evaluating").
 
 #include "host/datasets/dataset.hpp"
+#include "host/datasets/scaling.hpp"
 #include "host/disparity.hpp"
 #include "host/evaluation/baselines.hpp"
 #include "host/evaluation/metrics.hpp"
@@ -51,7 +52,7 @@ int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, 
   if (s.max_disparity) return *s.max_disparity;
   if (entry.max_disparity > 0) return static_cast<int>(std::ceil(entry.max_disparity * s.scale));
   double lo = 0, hi = 0;
-  cv::minMaxIdx(pair.disparity, &lo, &hi, nullptr, nullptr, pair.disparity == pair.disparity);
+  cv::minMaxIdx(pair.disparity, &lo, &hi, nullptr, nullptr, datasets::finite_mask(pair.disparity));
   return static_cast<int>(std::ceil(hi)) + kDisparityMargin;
 }
 

@@ -8,6 +8,7 @@
 // both the disparity and the mask).
 #include "host/datasets/layouts.hpp"
 
+#include "host/datasets/scaling.hpp"
 #include "host/io/kitti_png.hpp"
 
 namespace matchboost::datasets {
@@ -46,7 +47,7 @@ GroundTruthPair read_kitti(const PairEntry& entry) {
   if (!entry.extra_paths.empty()) {
     const cv::Mat noc = io::read_kitti_disparity(entry.extra_paths[0]);
     require_size(noc, entry.extra_paths[0], pair.first, entry.first_path);
-    pair.nonoccluded = noc == noc;  // not NaN
+    pair.nonoccluded = finite_mask(noc);
   }
   return pair;
 }

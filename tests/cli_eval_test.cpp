@@ -1,0 +1,169 @@
+// End to end: `matchboost eval` on small generated datasets (stereo, flow, change) with a
+// seeded random model and the baselines, and `matchboost stereo --scale --truth`, run as
+// a user runs them.
+
+#include "host/io/flo.hpp"
+#include "host/io/pfm.hpp"
+#include "host/model/random_model.hpp"
+#include "stack_fixtures.hpp"
+#include "temp_folder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace matchboost {
+namespace {
+
+namespace fs = std::filesystem;
+
+class EvalCommand : public testing::TempFolderTest {
+ protected:
+  static constexpr int kWidth = 64, kHeight = 40, kShift = 4;
+
+  void SetUp() override {
+    // Stereo (Middlebury 2001 layout): the left image is the right one moved kShift px right.
+    const cv::Mat right = testing::textured_image(kWidth, kHeight, 5);
+    cv::Mat left;
+    cv::copyMakeBorder(right(cv::Rect(0, 0, kWidth - kShift, kHeight)), left, 0, 0, kShift, 0, cv::BORDER_REPLICATE);
+    fs::create_directories(folder() / "stereo/bull");
+    cv::imwrite(file("stereo/bull/left.png"), left);
+    cv::imwrite(file("stereo/bull/right.png"), right);
+    cv::Mat ground(kHeight, kWidth, CV_8UC1, cv::Scalar(8 * kShift));
+    ground.colRange(0, kShift).setTo(0);
+    cv::imwrite(file("stereo/bull/ground.png"), ground);
+    // Flow (Middlebury flow layout): frame 11 is frame 10 moved by (kShift, 0).
+    fs::create_directories(folder() / "flow/Shift");
+    cv::imwrite(file("flow/Shift/frame10.png"), right);
+    cv::imwrite(file("flow/Shift/frame11.png"), left);
+    io::write_flo(file("flow/Shift/flow10.flo"), cv::Mat(kHeight, kWidth, CV_32FC2, cv::Scalar(kShift, 0)));
+    // Change (LEVIR layout): a bright square appears.
+    for (const char* split : {"train", "eval"}) {
+      for (const char* sub : {"A", "B", "label"}) fs::create_directories(folder() / "change" / split / sub);
+      cv::Mat after = right.clone(), label(kHeight, kWidth, CV_8UC1, cv::Scalar(0));
+      after(cv::Rect(10, 10, 16, 16)).setTo(cv::Scalar(255, 255, 255));
+      label(cv::Rect(10, 10, 16, 16)).setTo(255);
+      const std::string base = file("change/" + std::string(split));
+      cv::imwrite(base + "/A/p.png", right);
+      cv::imwrite(base + "/B/p.png", after);
+      cv::imwrite(base + "/label/p.png", label);
+    }
+    model::RandomModelParams params;
+    params.stumps = 30;
+    const StackConfig config = testing::sampled_config(right, 8);
+    model::save_model(file("model.mbm"), model::random_model({config.codebooks.begin(), config.codebooks.end()}, params));
+  }
+
+  int run(const std::string& arguments, std::string* output) const {
+    const std::string log = file("log.txt");
+    const int status = std::system((std::string(MATCHBOOST_BINARY) + " " + arguments + " > " + log + " 2>&1").c_str());
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    *output = text.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  // The value of `key` in the JSON line of (pair, method).
+  static double json_value(const std::string& lines, const std::string& pair, const std::string& method, const std::string& key) {
+    std::istringstream in(lines);
+    for (std::string line; std::getline(in, line);) {
+      if (line.find("\"pair\":\"" + pair + "\",\"method\":\"" + method + "\"") == std::string::npos) continue;
+      std::smatch m;
+      if (std::regex_search(line, m, std::regex("\"" + key + "\":([-0-9.e+]+)"))) return std::stod(m[1]);
+    }
+    ADD_FAILURE() << "no " << key << " for " << pair << "/" << method << " in\n" << lines;
+    return -1.0;
+  }
+
+  static std::string contents(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+};
+
+TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
+  std::string log;
+  ASSERT_EQ(run("eval --mode stereo --data " + file("stereo") + " --model " + file("model.mbm") +
+                    " --fast-cpu --baselines --json " + file("stereo.jsonl"),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("eval: [1/1] bull (middlebury2001, 64x40)"), std::string::npos) << log;
+  EXPECT_TRUE(std::regex_search(log, std::regex("\nmean +sgbm ")));
+  const std::string json = contents(file("stereo.jsonl"));
+  // A constant 4 px shift of a texture: SGBM gets nearly every pixel within 2 px.
+  EXPECT_LT(json_value(json, "bull", "sgbm", "bad2_all"), 0.1);
+  const double model_bad2 = json_value(json, "bull", "model", "bad2_all");
+  EXPECT_GE(model_bad2, 0.0);
+  EXPECT_LE(model_bad2, 1.0);
+  EXPECT_NE(json.find("\"summary\":\"mean\",\"method\":\"bm\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"bad2_noc\":null"), std::string::npos);  // Middlebury 2001 has no mask
+}
+
+TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
+  std::string log;
+  ASSERT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") +
+                    " --fast-cpu --baselines --flow-range 5 --json " + file("flow.jsonl"),
+                &log),
+            0)
+      << log;
+  const std::string flow = contents(file("flow.jsonl"));
+  EXPECT_LT(json_value(flow, "Shift", "dis", "epe_all"), 1.0);
+  EXPECT_GE(json_value(flow, "Shift", "model", "epe_all"), 0.0);
+
+  EXPECT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") + " --fast-cpu --baselines",
+                &log),
+            2);
+  EXPECT_NE(log.find("needs --baseline-train DIR"), std::string::npos) << log;
+  ASSERT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") +
+                    " --fast-cpu --baselines --baseline-train " + file("change/train") + " --json " + file("change.jsonl"),
+                &log),
+            0)
+      << log;
+  const std::string change = contents(file("change.jsonl"));
+  // A white square on texture: the trained colour-difference threshold separates it exactly.
+  EXPECT_DOUBLE_EQ(json_value(change, "eval_p", "absdiff", "mean_recall"), 1.0);
+  EXPECT_NE(change.find("\"summary\":\"pooled\",\"method\":\"model\""), std::string::npos) << change;
+}
+
+TEST_F(EvalCommand, BadInputIsNamed) {
+  std::string log;
+  EXPECT_EQ(run("eval --mode stereo --data " + file("nowhere") + " --model " + file("model.mbm"), &log), 1);
+  EXPECT_NE(log.find("nowhere: no such folder"), std::string::npos) << log;
+  EXPECT_EQ(run("eval --mode stereo --data " + file("flow") + " --model " + file("model.mbm"), &log), 1);
+  EXPECT_NE(log.find("holds no stereo pairs"), std::string::npos) << log;
+  EXPECT_EQ(run("eval --mode depth --data " + file("stereo") + " --model " + file("model.mbm"), &log), 2);
+  EXPECT_NE(log.find("--mode is stereo, flow or change"), std::string::npos) << log;
+}
+
+TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
+  std::string log;
+  // Ground truth at full size in pixels x 8 (--truth-scale 8); matched at half size.
+  ASSERT_EQ(run("stereo " + file("stereo/bull/left.png") + " " + file("stereo/bull/right.png") + " --model " +
+                    file("model.mbm") + " --out " + file("out") + " --fast-cpu --scale 0.5 --max-disparity 7 --truth " +
+                    file("stereo/bull/ground.png") + " --truth-scale 8",
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(io::read_pfm(file("out/disparity.pfm")).size(), cv::Size(kWidth / 2, kHeight / 2));
+  for (const char* method : {"model ", "model_lrc ", "sgbm ", "bm "})
+    EXPECT_TRUE(std::regex_search(log, std::regex(std::string("\nleft +") + method))) << method << "\n" << log;
+  EXPECT_NE(log.find("(32x20;"), std::string::npos) << log;
+  EXPECT_EQ(run("stereo " + file("stereo/bull/left.png") + " " + file("stereo/bull/right.png") + " --model " +
+                    file("model.mbm") + " --out " + file("out2") + " --fast-cpu --truth " + file("flow/Shift/frame10.png"),
+                &log),
+            1);
+  EXPECT_NE(log.find("frame10.png: a colour label image whose channels differ"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace matchboost
