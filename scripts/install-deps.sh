@@ -11,6 +11,7 @@ packages=(
   glslang-tools            # glslangValidator: GLSL compute shaders -> SPIR-V at build time
   libeigen3-dev
   libopencv-dev
+  libopencv-calib3d-dev libopencv-video-dev  # StereoSGBM/StereoBM, DIS flow: the eval baselines (in libopencv-dev too)
   libgtest-dev
   opencv-doc               # carries the full-size Middlebury Aloe pair, the shipped demo input
 )
