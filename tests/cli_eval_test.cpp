@@ -112,7 +112,7 @@ TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
 TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
   std::string log;
   ASSERT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") +
-                    " --fast-cpu --baselines --flow-range 5 --json " + file("flow.jsonl"),
+                    " --fast-cpu --baselines --flow-range 4 --json " + file("flow.jsonl"),
                 &log),
             0)
       << log;
