@@ -50,6 +50,9 @@ add_library(matchboost_core STATIC
   host/disparity.cpp
   host/matcher.cpp
   host/volume_decisions.cpp
+  host/json_writer.cpp
+  host/match_outputs.cpp
+  host/synthetic_image.cpp
   kernels_ref/integral.cpp
   kernels_ref/box_sums.cpp
   kernels_ref/soft_assign.cpp
@@ -80,16 +83,17 @@ target_compile_options(matchboost_core PRIVATE ${MATCHBOOST_WARNINGS} -ffp-contr
 add_executable(matchboost
   tools/main.cpp
   tools/cli.cpp
-  tools/json_writer.cpp
   tools/cmd_devices.cpp
   tools/bench_rows.cpp
   tools/bench_stages.cpp
+  tools/stage_checks.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp
   tools/cmd_match.cpp
+  tools/cmd_batch.cpp
+  tools/cmd_verify.cpp
   tools/cmd_random_model.cpp
   tools/matching.cpp
-  tools/image_input.cpp
 )
 target_link_libraries(matchboost PRIVATE matchboost_core)
 # Shipped files the tools read (codebooks, models), found from any working directory.

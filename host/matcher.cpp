@@ -3,6 +3,7 @@
 #include "host/classifier.hpp"
 
 #include <chrono>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -41,6 +42,14 @@ std::vector<CandidateOffset> flow_candidates(int range, int stride) {
   return out;
 }
 
+void check_candidates_fit(std::span<const CandidateOffset> candidates, int width, int height) {
+  for (const CandidateOffset& c : candidates)
+    if (std::abs(c.dx) >= width || std::abs(c.dy) >= height)
+      throw std::invalid_argument("the candidate range is wider than the " + std::to_string(width) + "x" +
+                                  std::to_string(height) + " image: offset (" + std::to_string(c.dx) + ", " +
+                                  std::to_string(c.dy) + ") leaves it at every pixel");
+}
+
 Matcher::Matcher(model::Model model, const MatcherOptions& options)
     : model_(std::move(model)), options_(options), config_(stack_config_for(model_)) {
   model::validate(model_);
@@ -50,25 +59,43 @@ Matcher::Matcher(model::Model model, const MatcherOptions& options)
 
 Matcher::~Matcher() = default;
 
-std::vector<float> Matcher::cost_volume(const cv::Mat& first, const cv::Mat& second,
-                                        std::span<const CandidateOffset> candidates, const BandProgress& progress,
-                                        MatchTimings* timings) const {
+std::vector<std::string> Matcher::take_validation_messages() const {
+  return context_ ? context_->take_validation_messages() : std::vector<std::string>{};
+}
+
+PreparedPair Matcher::prepare(const cv::Mat& first, const cv::Mat& second) const {
   if (first.type() != CV_8UC3 || second.type() != CV_8UC3)
     throw std::invalid_argument("matcher: both images must be 8-bit, 3 channels");
   if (first.size() != second.size())
     throw std::invalid_argument("matcher: the images differ in size (" + std::to_string(first.cols) + "x" +
                                 std::to_string(first.rows) + " and " + std::to_string(second.cols) + "x" +
                                 std::to_string(second.rows) + ")");
-  if (candidates.empty()) throw std::invalid_argument("matcher: no candidates");
-
-  auto start = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
   const StackPath stack_path = options_.path == EvaluationPath::vulkan ? StackPath::device : StackPath::cpu_reference;
-  const RepresentationStack stack1(first, config_, stack_path, context_.get());
-  const RepresentationStack stack2(second, config_, stack_path, context_.get());
-  if (timings) timings->features_ms = ms_since(start);
+  PreparedPair pair{RepresentationStack(first, config_, stack_path, context_.get()),
+                    RepresentationStack(second, config_, stack_path, context_.get()), 0.0};
+  pair.features_ms = ms_since(start);
+  return pair;
+}
 
-  start = std::chrono::steady_clock::now();
-  const int width = first.cols, height = first.rows;
+std::vector<float> Matcher::cost_volume(const cv::Mat& first, const cv::Mat& second,
+                                        std::span<const CandidateOffset> candidates, const BandProgress& progress,
+                                        MatchTimings* timings) const {
+  if (candidates.empty()) throw std::invalid_argument("matcher: no candidates");
+  const PreparedPair pair = prepare(first, second);
+  return cost_volume(pair, candidates, progress, timings);
+}
+
+std::vector<float> Matcher::cost_volume(const PreparedPair& pair, std::span<const CandidateOffset> candidates,
+                                        const BandProgress& progress, MatchTimings* timings) const {
+  if (candidates.empty()) throw std::invalid_argument("matcher: no candidates");
+  const RepresentationStack &stack1 = pair.first, &stack2 = pair.second;
+  if ((stack1.path() == StackPath::device) != (options_.path == EvaluationPath::vulkan))
+    throw std::invalid_argument("matcher: the pair was prepared for another evaluation path");
+  if (timings) timings->features_ms = pair.features_ms;
+
+  const auto start = std::chrono::steady_clock::now();
+  const int width = pair.width(), height = pair.height();
   const std::size_t per_row = static_cast<std::size_t>(width) * candidates.size();
   std::vector<float> cost(per_row * static_cast<std::size_t>(height));
   const float unit = static_cast<float>(model::kStumpOne);

@@ -33,6 +33,15 @@ struct MatchTimings {
   double volume_ms = 0.0;
 };
 
+// Both images of a pair as the classifier reads them (Matcher::prepare): what a batch
+// builds on CPU threads for the next pairs while the current one is evaluated.
+struct PreparedPair {
+  RepresentationStack first, second;
+  double features_ms = 0.0;  // wall time of prepare()
+  int width() const { return first.width(); }
+  int height() const { return first.height(); }
+};
+
 // Called after each band of rows [row_begin, row_end) of the volume is final.
 using BandProgress = std::function<void(int row_begin, int row_end)>;
 
@@ -40,6 +49,11 @@ using BandProgress = std::function<void(int row_begin, int row_end)>;
 std::vector<CandidateOffset> stereo_candidates(int d_min, int d_max);         // x2 = x1 - d
 std::vector<CandidateOffset> flow_candidates(int range, int stride);          // x2 = x1 + (fx, fy), fx fastest
 inline std::vector<CandidateOffset> change_candidates() { return {{0, 0}}; }  // x2 = x1
+
+// Throws std::invalid_argument when some candidate leaves a width x height image for
+// every pixel (|dx| >= width or |dy| >= height): a range wider than the image, whose
+// volume would hold a slice of nothing but NaN.
+void check_candidates_fit(std::span<const CandidateOffset> candidates, int width, int height);
 
 class Matcher {
  public:
@@ -51,10 +65,22 @@ class Matcher {
   const model::Model& model() const { return model_; }
   EvaluationPath path() const { return options_.path; }
   const vk::Context* context() const { return context_.get(); }  // null off the Vulkan path
+  // The validation layer's messages since the last call (MatcherOptions::validation);
+  // empty off the Vulkan path.
+  std::vector<std::string> take_validation_messages() const;
+
+  // The representation stacks of both images. Both CV_8UC3 of the same size
+  // (std::invalid_argument otherwise). May run on another thread while cost_volume()
+  // evaluates an earlier pair (on the Vulkan path both submit to the device's queue,
+  // which vk::Context serialises).
+  PreparedPair prepare(const cv::Mat& first, const cv::Mat& second) const;
 
   // cost[(y * width + x) * candidates.size() + c] = -H / kStumpOne (lower is a better
-  // match), NaN where the candidate leaves the second image. Both images CV_8UC3 of the
-  // same size (std::invalid_argument otherwise).
+  // match), NaN where the candidate leaves the second image. The pair must come from
+  // this matcher's prepare().
+  std::vector<float> cost_volume(const PreparedPair& pair, std::span<const CandidateOffset> candidates,
+                                 const BandProgress& progress = {}, MatchTimings* timings = nullptr) const;
+  // prepare() then cost_volume().
   std::vector<float> cost_volume(const cv::Mat& first, const cv::Mat& second, std::span<const CandidateOffset> candidates,
                                  const BandProgress& progress = {}, MatchTimings* timings = nullptr) const;
 

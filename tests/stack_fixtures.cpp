@@ -1,19 +1,13 @@
 #include "stack_fixtures.hpp"
 
+#include "host/synthetic_image.hpp"
 #include "kernels_ref/soft_assign.hpp"
 
 #include <opencv2/imgproc.hpp>
 
 namespace matchboost::testing {
 
-cv::Mat textured_image(int width, int height, std::uint64_t seed) {
-  cv::Mat noise(height, width, CV_8UC3);
-  cv::theRNG().state = seed;
-  cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(255));
-  cv::Mat smooth;
-  cv::GaussianBlur(noise, smooth, cv::Size(0, 0), 1.5);
-  return smooth;
-}
+cv::Mat textured_image(int width, int height, std::uint64_t seed) { return matchboost::textured_image(width, height, seed); }
 
 StackConfig sampled_config(const cv::Mat& image, int words) {
   StackConfig config;

@@ -2,6 +2,7 @@
 
 #include "host/integral.hpp"
 #include "kernels_ref/integral.hpp"
+#include "tools/stage_checks.hpp"
 
 #include <chrono>
 #include <map>
@@ -96,15 +97,8 @@ std::vector<BenchRow> bench_representation_stack(const vk::Context& context, con
 
   if (cpu.integral(Representation::texton_mean).sums != device.integral(Representation::texton_mean).sums)
     throw std::runtime_error("representation stack: device average features differ from the CPU reference");
-  std::size_t entries = 0, agreeing = 0;
-  for (int bag = 0; bag < kBagsOfWords; ++bag) {
-    const SoftAssignment& a = cpu_mid.assignments[static_cast<std::size_t>(bag)];
-    const SoftAssignment& b = device_mid.assignments[static_cast<std::size_t>(bag)];
-    for (std::size_t i = 0; i < a.words.size(); ++i) agreeing += a.words[i] == b.words[i];
-    entries += a.words.size();
-  }
-  const double agreement = static_cast<double>(agreeing) / static_cast<double>(entries);
-  if (agreement < 0.99)
+  const double agreement = assignment_agreement(cpu_mid, device_mid);
+  if (agreement < kMinAssignmentAgreement)
     throw std::runtime_error("representation stack: device soft assignment agrees with the reference on only " +
                              std::to_string(100.0 * agreement) + "% of (pixel, rank) entries");
 

@@ -14,6 +14,13 @@ void ArgParser::option(std::string name, std::string value_name, std::string def
 }
 
 void ArgParser::positional(std::string name, std::string help) {
+  if (required_positionals_ != positional_names_.size())
+    throw std::logic_error("positional " + name + " declared after an optional one");
+  positional_names_.emplace_back(std::move(name), std::move(help));
+  ++required_positionals_;
+}
+
+void ArgParser::optional_positional(std::string name, std::string help) {
   positional_names_.emplace_back(std::move(name), std::move(help));
 }
 
@@ -65,7 +72,7 @@ bool ArgParser::parse(std::span<char* const> args, std::ostream& out) {
     o->value = value;
     o->set = true;
   }
-  if (positionals_.size() < positional_names_.size())
+  if (positionals_.size() < required_positionals_)
     throw UsageError(command_ + ": missing " + positional_names_[positionals_.size()].first + " (see `matchboost " +
                      command_ + " --help`)");
   return true;
@@ -73,7 +80,12 @@ bool ArgParser::parse(std::span<char* const> args, std::ostream& out) {
 
 void ArgParser::print_help(std::ostream& out) const {
   out << "usage: matchboost " << command_;
-  for (const auto& p : positional_names_) out << ' ' << p.first;
+  for (std::size_t i = 0; i < positional_names_.size(); ++i) {
+    out << ' ';
+    if (i == required_positionals_) out << '[';
+    out << positional_names_[i].first;
+  }
+  if (positional_names_.size() > required_positionals_) out << ']';
   out << " [options]\n\n" << summary_ << "\n\n";
   if (!positional_names_.empty()) {
     out << "arguments:\n";

@@ -23,6 +23,8 @@ class ArgParser {
   void flag(std::string name, std::string help);
   // A required positional argument, in declaration order (e.g. LEFT RIGHT).
   void positional(std::string name, std::string help);
+  // An optional one, declared after every required one (shown in [brackets]).
+  void optional_positional(std::string name, std::string help);
 
   // Parses `args` (without the program and subcommand names). Returns false when
   // --help was given (the help text is then written to `out`); throws UsageError on
@@ -34,6 +36,8 @@ class ArgParser {
   int get_int(const std::string& name) const;  // throws UsageError if not an integer
   bool is_set(const std::string& flag_name) const;
   const std::string& positional_value(std::size_t index) const;
+  std::size_t positional_count() const { return positionals_.size(); }  // given on the command line
+  const std::string& command() const { return command_; }
 
  private:
   struct Option {
@@ -47,6 +51,7 @@ class ArgParser {
   std::string command_, summary_;
   std::vector<Option> options_;
   std::vector<std::pair<std::string, std::string>> positional_names_;  // name, help
+  std::size_t required_positionals_ = 0;
   std::vector<std::string> positionals_;
 };
 

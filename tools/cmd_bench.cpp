@@ -6,10 +6,11 @@
 #include "host/vk/context.hpp"
 #include "tools/bench_rows.hpp"
 #include "tools/bench_stages.hpp"
+#include "tools/stage_checks.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/image_input.hpp"
-#include "tools/json_writer.hpp"
+#include "host/io/image_input.hpp"
+#include "host/json_writer.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -20,22 +21,6 @@ namespace {
 
 constexpr const char* kAloeLeft = "/usr/share/doc/opencv-doc/examples/data/aloeL.jpg";
 constexpr const char* kAloeRight = "/usr/share/doc/opencv-doc/examples/data/aloeR.jpg";
-constexpr const char* kShippedCodebooks = MATCHBOOST_ASSET_DIR "/codebooks-middlebury2006.mbcb";
-
-// The shipped (or given) vocabularies, cut to their first `words` words when words > 0
-// (kernel widths unchanged): fewer words make a software-Vulkan run take minutes.
-StackConfig bench_config(const std::string& path, int words) {
-  StackConfig config = stack_config_from(codebook::load_codebooks(path));
-  if (words <= 0) return config;
-  for (codebook::Codebook& c : config.codebooks) {
-    if (words > c.words)
-      throw cli::UsageError("bench: --words " + std::to_string(words) + " but codebook '" + c.descriptor + "' has " +
-                            std::to_string(c.words));
-    c.words = words;
-    c.centres.resize(static_cast<std::size_t>(words) * static_cast<std::size_t>(c.dims));
-  }
-  return config;
-}
 
 }  // namespace
 
@@ -58,7 +43,7 @@ int run_bench(std::span<char* const> args) {
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
   parser.option("repeat", "N", "3", "integral: timed repetitions; the median is reported");
-  parser.option("codebooks", "FILE", kShippedCodebooks, "features: vocabularies (see `matchboost codebooks`)");
+  parser.option("codebooks", "FILE", kShippedCodebookFile, "features: vocabularies (see `matchboost codebooks`)");
   parser.option("words", "N", "16",
                 "features, costvolume: use each codebook's first N words; 0 = all (the paper's 512: slow on lavapipe)");
   parser.option("cv-crop", "WxH", "450x375", "costvolume: top-left crop of the pair (0x0 = whole images)");
@@ -88,11 +73,11 @@ int run_bench(std::span<char* const> args) {
     }
   }
 
-  const cv::Mat left = read_colour(parser.get("left")), right = read_colour(parser.get("right"));
+  const cv::Mat left = io::read_colour(parser.get("left")), right = io::read_colour(parser.get("right"));
   if (left.size() != right.size())
     throw std::runtime_error(parser.get("left") + " and " + parser.get("right") + " differ in size");
   const StackConfig config =
-      run_features || run_cost_volume ? bench_config(parser.get("codebooks"), parser.get_int("words")) : StackConfig{};
+      run_features || run_cost_volume ? vocabularies_cut_to(parser.get("codebooks"), parser.get_int("words"), "bench") : StackConfig{};
   CostVolumeBenchOptions cost_volume;
   cost_volume.disparities = parser.get_int("cv-disparities");
   cost_volume.stumps = parser.get_int("cv-stumps");

@@ -10,8 +10,8 @@
 #include "kernels_ref/soft_assign.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/image_input.hpp"
-#include "tools/json_writer.hpp"
+#include "host/io/image_input.hpp"
+#include "host/json_writer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -114,7 +114,7 @@ int run_codebooks(std::span<char* const> args) {
   const auto held_out_per_image =
       static_cast<std::size_t>((bandwidth_samples + static_cast<int>(images.size()) - 1) / static_cast<int>(images.size()));
   for (std::size_t i = 0; i < images.size(); ++i) {
-    const cv::Mat bgr = read_colour(images[i]);
+    const cv::Mat bgr = io::read_colour(images[i]);
     const features::DescriptorImage texton = features::texton_responses(bgr, params.texton);
     for (int bag = 0; bag < kBagsOfWords; ++bag) {
       const features::DescriptorImage d = bag_descriptor(static_cast<Representation>(bag), bgr, params, texton);

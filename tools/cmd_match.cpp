@@ -1,32 +1,21 @@
 // `matchboost stereo`, `flow` and `change`: the classifier's cost volume over every
 // pixel and candidate, and what each problem derives from it (see README "Outputs").
 
-#include "host/disparity.hpp"
-#include "host/io/flo.hpp"
-#include "host/io/kitti_png.hpp"
-#include "host/io/pfm.hpp"
-#include "host/io/png_bytes.hpp"
-#include "host/io/preview.hpp"
-#include "host/matcher.hpp"
-#include "host/volume_decisions.hpp"
 #include "tools/commands.hpp"
 #include "tools/matching.hpp"
 
-#include <opencv2/imgproc.hpp>
-
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <iostream>
-#include <limits>
 
 namespace matchboost::tools {
 
 namespace {
 
-namespace fs = std::filesystem;
-
-std::string in(const MatchResult& r, const char* name) { return (fs::path(r.out_dir) / name).string(); }
+void add_pair_options(cli::ArgParser& parser) {
+  parser.positional("LEFT", "first image (stereo: left; flow: frame t; change: before)");
+  parser.positional("RIGHT", "second image (stereo: right; flow: frame t+1; change: after)");
+  add_model_and_output_options(parser);
+  cli::add_device_option(parser);
+}
 
 }  // namespace
 
@@ -36,31 +25,10 @@ int run_stereo(std::span<char* const> args) {
                         "[min, max], then the winner-take-all disparity (sub-pixel) and the inverse-matching\n"
                         "validity mask. Writes cost.npy (H, W, D), cost.json, disparity.pfm, disparity.png\n"
                         "(KITTI 16-bit, d * 256), valid.png and preview.png.");
-  add_matching_options(parser);
-  parser.option("min-disparity", "D", "0", "smallest disparity (may be negative)");
-  parser.option("max-disparity", "D", "63", "largest disparity");
+  add_pair_options(parser);
+  add_stereo_range_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  const int d_min = parser.get_int("min-disparity");
-  const int d_max = parser.get_int("max-disparity");
-  if (d_max < d_min) throw cli::UsageError("stereo: --max-disparity is below --min-disparity");
-
-  MatchRequest request{"stereo", {}, {static_cast<std::size_t>(d_max - d_min + 1)},
-                       "\"min_disparity\":" + std::to_string(d_min) + ",\"max_disparity\":" + std::to_string(d_max)};
-  request.candidates = stereo_candidates(d_min, d_max);
-  const MatchResult r = run_matching(parser, request);
-
-  const StereoVolume volume{r.width, r.height, d_max - d_min + 1, d_min, r.cost};
-  const cv::Mat disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
-  io::write_pfm(in(r, "disparity.pfm"), disparity);
-  cv::Mat kitti = disparity.clone();
-  kitti.setTo(std::numeric_limits<float>::quiet_NaN(), valid == 0);  // KITTI: 0 = invalid
-  io::write_kitti_disparity(in(r, "disparity.png"), kitti);
-  io::write_png(in(r, "valid.png"), valid);
-  io::write_png(in(r, "preview.png"),
-                io::colourise_disparity(disparity, static_cast<float>(d_min), static_cast<float>(d_max)));
-  std::printf("stereo: %.1f%% of pixels pass inverse matching; outputs in %s\n",
-              100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()), r.out_dir.c_str());
-  return 0;
+  return run_match_command(parser, spec_from_options(parser, "stereo"));
 }
 
 int run_flow(std::span<char* const> args) {
@@ -68,25 +36,10 @@ int run_flow(std::span<char* const> args) {
                         "Optical flow: the cost of every pixel x of the first frame against x + (fx, fy) of the\n"
                         "second, for fx, fy in [-range, range] in steps of the stride, then the winner-take-all\n"
                         "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury) and preview.png.");
-  add_matching_options(parser);
-  parser.option("flow-range", "R", "8", "largest flow component considered, pixels");
-  parser.option("flow-stride", "S", "1", "spacing of the flow candidates, pixels");
+  add_pair_options(parser);
+  add_flow_range_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  const int range = parser.get_int("flow-range"), stride = parser.get_int("flow-stride");
-  if (range < 0 || stride < 1) throw cli::UsageError("flow: --flow-range must be >= 0 and --flow-stride >= 1");
-
-  const int steps = 2 * (range / stride) + 1, first = -(range / stride) * stride;
-  MatchRequest request{"flow", {}, {static_cast<std::size_t>(steps), static_cast<std::size_t>(steps)},
-                       "\"flow_range\":" + std::to_string(range) + ",\"flow_stride\":" + std::to_string(stride) +
-                           ",\"flow_first\":" + std::to_string(first)};
-  request.candidates = flow_candidates(range, stride);
-  const MatchResult r = run_matching(parser, request);
-
-  const cv::Mat flow = flow_winner_take_all(r.cost, r.width, r.height, request.candidates);
-  io::write_flo(in(r, "flow.flo"), flow);
-  io::write_png(in(r, "preview.png"), io::colourise_flow(flow, static_cast<float>(std::max(range, 1))));
-  std::printf("flow: outputs in %s\n", r.out_dir.c_str());
-  return 0;
+  return run_match_command(parser, spec_from_options(parser, "flow"));
 }
 
 int run_change(std::span<char* const> args) {
@@ -95,18 +48,9 @@ int run_change(std::span<char* const> args) {
                         "Boosting's response approximates half the log-odds of a match, so the change\n"
                         "probability is 1 / (1 + exp(2 H)). Writes cost.npy (H, W), cost.json, change.png\n"
                         "(probability x 255) and preview.png.");
-  add_matching_options(parser);
+  add_pair_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  MatchRequest request{"change", {{0, 0}}, {}, "\"candidates\":1"};
-  const MatchResult r = run_matching(parser, request);
-  cv::Mat change;
-  change_probability(r.cost, r.width, r.height).convertTo(change, CV_8UC1, 255.0);
-  io::write_png(in(r, "change.png"), change);
-  cv::Mat colour;
-  cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);
-  io::write_png(in(r, "preview.png"), colour);
-  std::printf("change: outputs in %s\n", r.out_dir.c_str());
-  return 0;
+  return run_match_command(parser, spec_from_options(parser, "change"));
 }
 
 }  // namespace matchboost::tools

@@ -13,5 +13,7 @@ int run_stereo(std::span<char* const> args);
 int run_flow(std::span<char* const> args);
 int run_change(std::span<char* const> args);
 int run_random_model(std::span<char* const> args);
+int run_batch(std::span<char* const> args);
+int run_verify(std::span<char* const> args);
 
 }  // namespace matchboost::tools

@@ -22,6 +22,8 @@ constexpr Subcommand kSubcommands[] = {
     {"stereo", "cost volume, disparity and validity of a rectified stereo pair", matchboost::tools::run_stereo},
     {"flow", "cost volume and winner-take-all optical flow of two frames", matchboost::tools::run_flow},
     {"change", "per-pixel change probability between two aligned images", matchboost::tools::run_change},
+    {"batch", "the outputs of stereo, flow or change for every pair of a manifest: resumable, sharded", matchboost::tools::run_batch},
+    {"verify", "check every stage of the device against the CPU reference on one input", matchboost::tools::run_verify},
     {"random-model", "write a seeded random model over given vocabularies (tests, benchmarks)", matchboost::tools::run_random_model},
     {"devices", "list the Vulkan devices and the limits matchboost reads from them", matchboost::tools::run_devices},
 };

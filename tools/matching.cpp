@@ -1,31 +1,18 @@
 #include "tools/matching.hpp"
 
-#include "host/matcher.hpp"
-#include "host/io/atomic_file.hpp"
-#include "host/io/npy.hpp"
-#include "tools/image_input.hpp"
+#include "host/io/image_input.hpp"
 
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 
 namespace matchboost::tools {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
 
 class StageClock {
  public:
@@ -41,40 +28,80 @@ class StageClock {
 
 }  // namespace
 
-void add_matching_options(cli::ArgParser& parser) {
-  parser.positional("LEFT", "first image (stereo: left; flow: frame t; change: before)");
-  parser.positional("RIGHT", "second image (stereo: right; flow: frame t+1; change: after)");
+void add_model_and_output_options(cli::ArgParser& parser) {
   parser.option("model", "FILE", "", "classifier model (required; see assets/README.md)");
   parser.option("out", "DIR", "", "output folder, created if missing (required)");
-  cli::add_device_option(parser);
   parser.option("volume-dtype", "float32|float16", "float32", "element type of cost.npy");
   parser.flag("cpu", "evaluate on the CPU reference instead of the Vulkan device");
   parser.flag("fast-cpu", "evaluate on the fast CPU path (bit-identical to the reference)");
   parser.flag("no-volume", "do not write cost.npy (only the derived outputs)");
 }
 
-MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& request) {
-  const std::string model_path = parser.get("model"), out_dir = parser.get("out");
-  if (model_path.empty()) throw cli::UsageError(request.mode + ": --model FILE is required");
-  if (out_dir.empty()) throw cli::UsageError(request.mode + ": --out DIR is required");
+void add_stereo_range_options(cli::ArgParser& parser) {
+  parser.option("min-disparity", "D", "0", "smallest disparity (may be negative)");
+  parser.option("max-disparity", "D", "63", "largest disparity");
+}
+
+void add_flow_range_options(cli::ArgParser& parser) {
+  parser.option("flow-range", "R", "8", "largest flow component considered, pixels");
+  parser.option("flow-stride", "S", "1", "spacing of the flow candidates, pixels");
+}
+
+MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mode) {
+  if (mode == "stereo") {
+    const int d_min = parser.get_int("min-disparity"), d_max = parser.get_int("max-disparity");
+    if (d_max < d_min) throw cli::UsageError(parser.command() + ": --max-disparity is below --min-disparity");
+    return stereo_spec(d_min, d_max);
+  }
+  if (mode == "flow") {
+    const int range = parser.get_int("flow-range"), stride = parser.get_int("flow-stride");
+    if (range < 0 || stride < 1)
+      throw cli::UsageError(parser.command() + ": --flow-range must be >= 0 and --flow-stride >= 1");
+    return flow_spec(range, stride);
+  }
+  if (mode == "change") return change_spec();
+  throw cli::UsageError(parser.command() + ": --mode is stereo, flow or change, got '" + mode + "'");
+}
+
+EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const std::string& command) {
+  if (parser.is_set("cpu") && parser.is_set("fast-cpu"))
+    throw cli::UsageError(command + ": --cpu and --fast-cpu exclude each other");
+  return parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
+         : parser.is_set("cpu")    ? EvaluationPath::reference
+                                   : EvaluationPath::vulkan;
+}
+
+OutputSettings output_settings_from_options(const cli::ArgParser& parser, const std::string& command) {
   const std::string dtype = parser.get("volume-dtype");
   if (dtype != "float32" && dtype != "float16")
-    throw cli::UsageError(request.mode + ": --volume-dtype is float32 or float16, got '" + dtype + "'");
-  if (parser.is_set("cpu") && parser.is_set("fast-cpu"))
-    throw cli::UsageError(request.mode + ": --cpu and --fast-cpu exclude each other");
+    throw cli::UsageError(command + ": --volume-dtype is float32 or float16, got '" + dtype + "'");
+  return {dtype == "float16" ? io::NpyDtype::float16 : io::NpyDtype::float32, !parser.is_set("no-volume")};
+}
+
+std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
+                            const std::string& value_name) {
+  const std::string& value = parser.get(name);
+  if (value.empty()) throw cli::UsageError(command + ": --" + name + " " + value_name + " is required");
+  return value;
+}
+
+int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec) {
+  const std::string& mode = spec.mode;
+  const std::string model_path = required_option(parser, mode, "model", "FILE");
+  const std::string out_dir = required_option(parser, mode, "out", "DIR");
+  const OutputSettings settings = output_settings_from_options(parser, mode);
+  MatcherOptions options;
+  options.path = evaluation_path_from_options(parser, mode);
+  options.device = parser.get("device");
   const std::string left_path = parser.positional_value(0), right_path = parser.positional_value(1);
 
   StageClock clock;
-  std::printf("%s: %s %s\n", request.mode.c_str(), left_path.c_str(), right_path.c_str());
-  const cv::Mat left = read_colour(left_path), right = read_colour(right_path);
+  std::printf("%s: %s %s\n", mode.c_str(), left_path.c_str(), right_path.c_str());
+  const cv::Mat left = io::read_colour(left_path), right = io::read_colour(right_path);
   if (left.size() != right.size())
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
-  MatcherOptions options;
-  options.path = parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
-                 : parser.is_set("cpu")    ? EvaluationPath::reference
-                                           : EvaluationPath::vulkan;
-  options.device = parser.get("device");
+  check_candidates_fit(spec.candidates, left.cols, left.rows);
   const Matcher matcher(model::load_model(model_path), options);
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
   std::error_code error;
@@ -84,9 +111,8 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
 
   const bool terminal = isatty(fileno(stdout)) != 0;
   MatchTimings timings;
-  MatchResult result{left.cols, left.rows, {}, out_dir, left};
-  result.cost = matcher.cost_volume(
-      left, right, request.candidates,
+  const std::vector<float> cost = matcher.cost_volume(
+      left, right, spec.candidates,
       [&](int, int row_end) {
         if (!terminal) return;
         std::printf("\r  volume: %d/%d rows", row_end, left.rows);
@@ -96,34 +122,13 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
   if (terminal) std::printf("\n");
   std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
 
-  std::vector<std::size_t> shape{static_cast<std::size_t>(left.rows), static_cast<std::size_t>(left.cols)};
-  shape.insert(shape.end(), request.volume_shape.begin(), request.volume_shape.end());
-  const bool write_volume = !parser.is_set("no-volume");
-  if (write_volume) {
-    io::NpyWriter npy((fs::path(out_dir) / "cost.npy").string(),
-                      dtype == "float16" ? io::NpyDtype::float16 : io::NpyDtype::float32, shape);
-    npy.append(result.cost);
-    npy.commit();
-  }
-  const model::Model& model = matcher.model();
-  std::string shape_json = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) {
-    if (i > 0) shape_json += ',';
-    shape_json += std::to_string(shape[i]);
-  }
-  shape_json += "]";
-  const std::string sidecar = "{\"mode\":" + json_string(request.mode) + ",\"left\":" + json_string(left_path) +
-                              ",\"right\":" + json_string(right_path) + ",\"model\":" + json_string(model_path) +
-                              ",\"model_hash\":" + json_string(model::model_hash(model)) + "," + request.candidate_json +
-                              ",\"shape\":" + shape_json + ",\"dtype\":" + json_string(dtype) +
-                              ",\"volume_written\":" + (write_volume ? "true" : "false") +
-                              ",\"path\":" + json_string(evaluation_path_name(options.path)) +
-                              ",\"value\":\"cost = -H, the negated classifier response; lower is a better match; "
-                              "NaN where the candidate leaves the second image\"}\n";
-  io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
-                            std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
+  const std::string summary =
+      write_match_outputs(out_dir, spec, settings,
+                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path},
+                          left.cols, left.rows, cost);
   clock.lap("write");
-  return result;
+  std::printf("%s: %s; outputs in %s\n", mode.c_str(), summary.c_str(), out_dir.c_str());
+  return 0;
 }
 
 }  // namespace matchboost::tools

@@ -1,43 +1,34 @@
 #pragma once
-// What `matchboost stereo`, `flow` and `change` share: reading the pair and the model,
-// building both representation stacks, evaluating the classifier over every pixel and
-// candidate (device or CPU reference), and writing the cost volume with its sidecar.
+// What `matchboost stereo`, `flow`, `change` and `batch` share on the command line: the
+// model, output and evaluation-path options, the candidate ranges of each mode, and the
+// single-pair run (read the pair and the model, compute the volume, write the outputs).
 
-#include "host/model/model.hpp"
-#include "host/vk/context.hpp"
-#include "kernels_ref/stumps.hpp"
+#include "host/match_outputs.hpp"
+#include "host/matcher.hpp"
 #include "tools/cli.hpp"
 
-#include <opencv2/core.hpp>
-
-#include <memory>
 #include <string>
-#include <vector>
 
 namespace matchboost::tools {
 
-// Options every matching subcommand takes.
-void add_matching_options(cli::ArgParser& parser);
+// --model, --out, --volume-dtype, --cpu, --fast-cpu, --no-volume.
+void add_model_and_output_options(cli::ArgParser& parser);
+// --min-disparity, --max-disparity / --flow-range, --flow-stride.
+void add_stereo_range_options(cli::ArgParser& parser);
+void add_flow_range_options(cli::ArgParser& parser);
 
-struct MatchRequest {
-  std::string mode;                        // "stereo", "flow", "change"
-  std::vector<CandidateOffset> candidates;
-  std::vector<std::size_t> volume_shape;   // after (H, W): (D) or (Dy, Dx) or ()
-  std::string candidate_json;              // the candidate range, as JSON members
-};
+// The spec of `mode` from the range options (UsageError for a bad range or mode).
+MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mode);
+// --cpu / --fast-cpu / neither (UsageError when both are given).
+EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const std::string& command);
+// --volume-dtype and --no-volume (UsageError for an unknown dtype).
+OutputSettings output_settings_from_options(const cli::ArgParser& parser, const std::string& command);
+// --model and --out, both required (UsageError).
+std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
+                            const std::string& value_name);
 
-struct MatchResult {
-  int width = 0, height = 0;
-  // cost = -H (lower is better), NaN where the candidate leaves image 2:
-  // cost[(y * width + x) * candidates + c].
-  std::vector<float> cost;
-  std::string out_dir;
-  cv::Mat left;  // the left / first image, for previews
-};
-
-// Reads LEFT RIGHT (the two positional arguments) and --model, builds the stacks on
-// the chosen path, computes the volume, writes cost.npy (unless --no-volume) and
-// cost.json into --out, and prints a per-stage timing summary.
-MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& request);
+// `matchboost stereo|flow|change LEFT RIGHT`: reads the pair and --model, computes the
+// volume on the chosen path with per-stage timings, writes every output into --out.
+int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec);
 
 }  // namespace matchboost::tools

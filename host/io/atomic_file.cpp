@@ -21,15 +21,21 @@ namespace {
 // hidden file named after the target, this process and a per-process counter.
 std::string temporary_name(const std::filesystem::path& target, unsigned attempt) {
   static std::atomic<unsigned long long> counter{0};
-  // Built by appending: GCC 12 misreports `"." + std::string` as an overlapping memcpy.
-  std::string name(".");
-  name += target.filename().string();
-  name += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1)) + "." +
+  std::string name = temporary_file_prefix(target.filename().string());
+  name += std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1)) + "." +
           std::to_string(attempt);
   return (target.parent_path() / name).string();
 }
 
 }  // namespace
+
+std::string temporary_file_prefix(const std::string& target_file_name) {
+  // Built by appending: GCC 12 misreports `"." + std::string` as an overlapping memcpy.
+  std::string prefix(".");
+  prefix += target_file_name;
+  prefix += ".tmp.";
+  return prefix;
+}
 
 AtomicFileWriter::AtomicFileWriter(std::string path) : path_(std::move(path)) {
   const std::filesystem::path target(path_);

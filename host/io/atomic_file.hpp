@@ -36,6 +36,11 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// Every temporary file a writer of a file named `target_file_name` creates (in the
+// target's folder) has a name starting with this prefix: what a crash between creation
+// and commit() leaves behind, for a rerun to clean up.
+std::string temporary_file_prefix(const std::string& target_file_name);
+
 // Writes `bytes` to `path` with an AtomicFileWriter.
 void write_file_atomically(const std::string& path, std::span<const unsigned char> bytes);
 

@@ -3,6 +3,7 @@
 #include "host/vk/check.hpp"
 
 #include <limits>
+#include <mutex>
 
 namespace matchboost::vk {
 
@@ -154,7 +155,10 @@ void CommandStream::submit_and_wait() {
   submit.pCommandBuffers = &cmd_;
   const VkFence fence = fence_.get();
   check(vkResetFences(context_.device(), 1, &fence), "vkResetFences");
-  check(vkQueueSubmit(context_.queue(), 1, &submit, fence), "vkQueueSubmit");
+  {
+    const std::lock_guard lock(context_.queue_mutex());
+    check(vkQueueSubmit(context_.queue(), 1, &submit, fence), "vkQueueSubmit");
+  }
   check(vkWaitForFences(context_.device(), 1, &fence, VK_TRUE, std::numeric_limits<std::uint64_t>::max()),
         "vkWaitForFences");
   times_ = timestamps_.read();

@@ -69,6 +69,10 @@ class Context {
   VkDevice device() const { return device_; }
   VkPhysicalDevice physical_device() const { return physical_; }
   VkQueue queue() const { return queue_; }
+  // Held around every vkQueueSubmit: Vulkan requires queue access to be externally
+  // synchronised, and a batch prepares the next pair on one thread while another
+  // evaluates the current one on the same queue.
+  std::mutex& queue_mutex() const { return queue_mutex_; }
   std::uint32_t queue_family() const { return queue_family_; }
   VkPipelineCache pipeline_cache() const { return pipeline_cache_.get(); }
   const DeviceInfo& info() const { return info_; }
@@ -100,6 +104,7 @@ class Context {
   DeviceInfo info_;
   UniquePipelineCache pipeline_cache_;
 
+  mutable std::mutex queue_mutex_;
   std::mutex messages_mutex_;
   std::vector<std::string> messages_;
 };

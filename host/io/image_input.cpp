@@ -1,11 +1,11 @@
-#include "tools/image_input.hpp"
+#include "host/io/image_input.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 #include <stdexcept>
 
-namespace matchboost::tools {
+namespace matchboost::io {
 
 cv::Mat read_colour(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": no such file");
@@ -14,4 +14,4 @@ cv::Mat read_colour(const std::string& path) {
   return image;
 }
 
-}  // namespace matchboost::tools
+}  // namespace matchboost::io

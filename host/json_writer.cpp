@@ -1,4 +1,4 @@
-#include "tools/json_writer.hpp"
+#include "host/json_writer.hpp"
 
 #include <cmath>
 #include <cstdio>

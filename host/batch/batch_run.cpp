@@ -1,0 +1,338 @@
+#include "host/batch/batch_run.hpp"
+
+#include "host/batch/completion.hpp"
+#include "host/io/image_input.hpp"
+#include "host/json_writer.hpp"
+#include "host/model/model.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <csignal>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+namespace matchboost::batch {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Every file name any mode writes: all are cleared before a pair is redone, so a rerun
+// with other settings (another mode, --no-volume) leaves no stale file behind.
+std::vector<std::string> every_output_name() {
+  std::vector<std::string> names;
+  for (const char* mode : {"stereo", "flow", "change"})
+    for (const std::string& name : match_output_files(mode, true))
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  return names;
+}
+
+// A pair on its way through the stages.
+struct Job {
+  const ManifestPair* pair = nullptr;
+  std::string settings;
+  PairReport report;
+  std::optional<PreparedPair> prepared;  // empty once skipped or failed
+};
+
+// A fixed-capacity hand-over from a worker's preparation thread to the worker.
+class JobQueue {
+ public:
+  explicit JobQueue(std::size_t capacity) : capacity_(capacity) {}
+  // Blocks while full; false once closed (the job is dropped).
+  bool push(Job job) {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return closed_ || jobs_.size() < capacity_; });
+    if (closed_) return false;
+    jobs_.push_back(std::move(job));
+    changed_.notify_all();
+    return true;
+  }
+  // Blocks while empty; nullopt once closed and drained.
+  std::optional<Job> pop() {
+    std::unique_lock lock(mutex_);
+    changed_.wait(lock, [&] { return closed_ || !jobs_.empty(); });
+    if (jobs_.empty()) return std::nullopt;
+    Job job = std::move(jobs_.front());
+    jobs_.pop_front();
+    changed_.notify_all();
+    return job;
+  }
+  void close() {
+    const std::lock_guard lock(mutex_);
+    closed_ = true;
+    changed_.notify_all();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Job> jobs_;
+  bool closed_ = false;
+};
+
+class BatchRun {
+ public:
+  BatchRun(const BatchOptions& options, std::vector<const ManifestPair*> pairs, BatchReporter& reporter,
+           std::string model_hash)
+      : options_(options), pairs_(std::move(pairs)), reporter_(reporter), model_hash_(std::move(model_hash)),
+        output_names_(match_output_files(options.spec.mode, options.output.write_volume)) {}
+
+  // Runs one worker on `matcher` until the pairs run out or the batch stops.
+  void work(int worker, const Matcher& matcher) {
+    if (options_.prefetch == 0) {
+      guarded([&] {
+        while (std::optional<Job> job = prepare_next(worker, matcher)) finish(*job, matcher);
+      });
+      return;
+    }
+    JobQueue queue(static_cast<std::size_t>(options_.prefetch));
+    const int threads = std::max(1, options_.prepare_threads);
+    std::atomic<int> preparing{threads};
+    std::vector<std::thread> preparation;
+    for (int t = 0; t < threads; ++t)
+      preparation.emplace_back([&] {
+        guarded([&] {
+          while (std::optional<Job> job = prepare_next(worker, matcher))
+            if (!queue.push(std::move(*job))) break;
+        });
+        if (--preparing == 0) queue.close();
+      });
+    guarded([&] {
+      while (std::optional<Job> job = queue.pop()) {
+        if (stop_) break;
+        finish(*job, matcher);
+      }
+    });
+    queue.close();
+    for (std::thread& t : preparation) t.join();
+  }
+
+  // The first error that stopped the batch, rethrown.
+  void rethrow_failure() {
+    if (failure_) std::rethrow_exception(failure_);
+  }
+
+ private:
+  template <typename Body>
+  void guarded(Body&& body) {
+    try {
+      body();
+    } catch (...) {
+      const std::lock_guard lock(failure_mutex_);
+      if (!failure_) failure_ = std::current_exception();
+      stop_ = true;
+    }
+  }
+
+  std::string folder_of(const ManifestPair& pair) const { return (fs::path(options_.out_dir) / pair.name).string(); }
+
+  // The next pair of the shard through the completion check, decoding and the stacks;
+  // nullopt when none is left or the batch stops.
+  std::optional<Job> prepare_next(int worker, const Matcher& matcher) {
+    if (stop_) return std::nullopt;
+    const std::size_t slot = next_.fetch_add(1);
+    if (slot >= pairs_.size()) return std::nullopt;
+    Job job;
+    job.pair = pairs_[slot];
+    job.settings = pair_settings_json(options_, *job.pair, model_hash_);
+    PairReport& r = job.report;
+    r.line = job.pair->line;
+    r.name = job.pair->name;
+    r.worker = worker;
+    r.device = matcher.context() ? matcher.context()->info().name : evaluation_path_name(matcher.path());
+
+    auto start = std::chrono::steady_clock::now();
+    const std::string not_done = why_not_done(folder_of(*job.pair), job.pair->name, job.settings, output_names_);
+    r.check_ms = ms_since(start);
+    if (not_done.empty()) {
+      r.result = PairResult::skipped;
+      r.reason = "already done";
+      return job;
+    }
+    try {
+      start = std::chrono::steady_clock::now();
+      const cv::Mat first = io::read_colour(job.pair->first_path), second = io::read_colour(job.pair->second_path);
+      r.read_ms = ms_since(start);
+      r.width = first.cols;
+      r.height = first.rows;
+      if (first.size() != second.size())
+        throw std::runtime_error("the images differ in size: " + job.pair->first_path + " is " +
+                                 std::to_string(first.cols) + "x" + std::to_string(first.rows) + ", " +
+                                 job.pair->second_path + " is " + std::to_string(second.cols) + "x" +
+                                 std::to_string(second.rows));
+      check_candidates_fit(options_.spec.candidates, first.cols, first.rows);
+      job.prepared = matcher.prepare(first, second);
+      r.features_ms = job.prepared->features_ms;
+    } catch (const std::exception& e) {
+      r.result = PairResult::failed;
+      r.reason = e.what();
+    }
+    return job;
+  }
+
+  // Evaluates a prepared job and writes its outputs, then reports it.
+  void finish(Job& job, const Matcher& matcher) {
+    PairReport& r = job.report;
+    if (job.prepared) {
+      std::vector<float> cost;
+      try {
+        const auto start = std::chrono::steady_clock::now();
+        cost = matcher.cost_volume(*job.prepared, options_.spec.candidates);
+        r.volume_ms = ms_since(start);
+        check_validation(matcher);
+      } catch (const std::exception& e) {
+        r.result = PairResult::failed;
+        r.reason = e.what();
+      }
+      job.prepared.reset();  // the stacks are large; free them before writing
+      if (r.result == PairResult::done) {
+        const auto start = std::chrono::steady_clock::now();
+        write(job, cost, matcher);  // errors here stop the batch
+        r.write_ms = ms_since(start);
+      }
+    }
+    reporter_.pair(r);
+    if (r.result == PairResult::done && options_.kill_after_pairs > 0 && ++recorded_ >= options_.kill_after_pairs)
+      std::raise(SIGKILL);
+  }
+
+  void write(const Job& job, std::span<const float> cost, const Matcher& matcher) {
+    const std::string folder = folder_of(*job.pair);
+    std::error_code error;
+    fs::create_directories(folder, error);
+    if (error || !fs::is_directory(folder))
+      throw std::runtime_error(folder + ": cannot create the pair's output folder: " + error.message());
+    clear_pair_folder(folder, every_output_name());
+    write_match_outputs(folder, options_.spec, options_.output,
+                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path()},
+                        job.report.width, job.report.height, cost);
+    write_completion_record(folder, job.pair->name, job.settings, output_names_);
+  }
+
+  void check_validation(const Matcher& matcher) const {
+    if (!options_.validation) return;
+    if (const auto messages = matcher.take_validation_messages(); !messages.empty())
+      throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " +
+                               messages.front());
+  }
+
+  const BatchOptions& options_;
+  std::vector<const ManifestPair*> pairs_;
+  BatchReporter& reporter_;
+  std::string model_hash_;
+  std::vector<std::string> output_names_;
+  std::atomic<std::size_t> next_{0};
+  std::atomic<bool> stop_{false};
+  std::atomic<int> recorded_{0};
+  std::mutex failure_mutex_;
+  std::exception_ptr failure_;
+};
+
+void create_folder(const std::string& folder, const char* what) {
+  std::error_code error;
+  fs::create_directories(folder, error);
+  if (error || !fs::is_directory(folder))
+    throw std::runtime_error(folder + ": cannot create the " + what + ": " +
+                             (error ? error.message() : std::string("not a folder")));
+}
+
+}  // namespace
+
+std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
+  return JsonObject()
+      .add("mode", options.spec.mode)
+      .add("first", pair.first_path)
+      .add("second", pair.second_path)
+      .add("model", options.model_path)
+      .add("model_hash", model_hash)
+      .add_raw("range", "{" + options.spec.candidate_json + "}")
+      .add("dtype", dtype_name(options.output.dtype))
+      .add("volume", options.output.write_volume)
+      .add("path", evaluation_path_name(options.path))
+      .str();
+}
+
+BatchTotals run_batch(const BatchOptions& options) {
+  if (options.devices.empty()) throw std::invalid_argument("batch: no devices");
+  if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
+  for (const ManifestPair& pair : options.pairs)
+    if (pair.name == kLogFolderName)
+      throw std::runtime_error("manifest line " + std::to_string(pair.line) + ": the name '" + pair.name +
+                               "' is reserved for the batch logs");
+  std::vector<const ManifestPair*> mine;
+  for (std::size_t i = 0; i < options.pairs.size(); ++i)
+    if (options.shard.takes(i)) mine.push_back(&options.pairs[i]);
+
+  const model::Model model = model::load_model(options.model_path);
+  const std::string model_hash = model::model_hash(model);
+  // One matcher (model copy, device context) per worker, set up once for the batch.
+  std::vector<std::unique_ptr<Matcher>> matchers;
+  const std::size_t workers = options.path == EvaluationPath::vulkan ? options.devices.size() : 1;
+  for (std::size_t w = 0; w < workers; ++w) {
+    MatcherOptions m;
+    m.path = options.path;
+    m.device = options.devices[w];
+    m.validation = options.validation;
+    matchers.push_back(std::make_unique<Matcher>(model, m));
+  }
+
+  create_folder(options.out_dir, "output folder");
+  const std::string log_path =
+      !options.log_path.empty()
+          ? options.log_path
+          : (fs::path(options.out_dir) / kLogFolderName /
+             ("shard-" + std::to_string(options.shard.index) + "-of-" + std::to_string(options.shard.count) + ".jsonl"))
+                .string();
+  create_folder(fs::path(log_path).parent_path().string(), "log folder");
+  RunLog log(log_path);
+  BatchReporter reporter(log, static_cast<int>(mine.size()), options.terminal);
+
+  std::string devices = "[";
+  for (const std::unique_ptr<Matcher>& m : matchers) {
+    if (devices.size() > 1) devices += ',';
+    devices += JsonObject::quote(m->context() ? m->context()->info().describe() : evaluation_path_name(m->path()));
+  }
+  devices += "]";
+  reporter.start(JsonObject()
+                     .add("event", "start")
+                     .add("shard", options.shard.label())
+                     .add("shard_source", options.shard.source)
+                     .add("manifest_pairs", static_cast<long long>(options.pairs.size()))
+                     .add("pairs", static_cast<long long>(mine.size()))
+                     .add("mode", options.spec.mode)
+                     .add("path", evaluation_path_name(options.path))
+                     .add("model", options.model_path)
+                     .add("model_hash", model_hash)
+                     .add("out", options.out_dir)
+                     .add_raw("devices", devices)
+                     .add("prefetch", options.prefetch)
+                     .add("prepare_threads", options.prepare_threads)
+                     .add("pid", static_cast<long long>(::getpid()))
+                     .str());
+
+  BatchRun run(options, std::move(mine), reporter, model_hash);
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < matchers.size(); ++w)
+    threads.emplace_back([&, w] { run.work(static_cast<int>(w), *matchers[w]); });
+  run.work(0, *matchers[0]);
+  for (std::thread& t : threads) t.join();
+  run.rethrow_failure();
+  return reporter.finish("", static_cast<int>(matchers.size()));
+}
+
+}  // namespace matchboost::batch

@@ -1,0 +1,56 @@
+#pragma once
+// `matchboost batch`: every pair of a manifest shard through one model load and one
+// device set-up per worker, with nothing lost and nothing half-done.
+//
+// Each worker owns a Matcher (one per --devices entry; one worker on the CPU paths) and
+// preparation threads (--prepare-threads) that, for the pairs ahead, checks the completion record, decodes
+// both images and builds their representation stacks while the worker evaluates the
+// current pair's cost volume and writes its outputs. Workers take pairs from one shared
+// sequence, so a slow pair does not hold the others up.
+//
+// A pair's failure (a missing or unreadable image, sizes that differ, a range wider than
+// the image, an error while evaluating it) is reported with its manifest line and
+// reason and the batch goes on. An error writing outputs (an unwritable folder, a full
+// disk) stops the batch: it would fail every pair that follows.
+
+#include "host/batch/manifest.hpp"
+#include "host/batch/report.hpp"
+#include "host/batch/shard.hpp"
+#include "host/match_outputs.hpp"
+#include "host/matcher.hpp"
+
+#include <string>
+#include <vector>
+
+namespace matchboost::batch {
+
+// The log's folder inside the output folder; no pair may take this name.
+inline constexpr const char* kLogFolderName = "batch-logs";
+
+struct BatchOptions {
+  std::vector<ManifestPair> pairs;  // the whole manifest; the shard picks from it
+  Shard shard;
+  MatchSpec spec;
+  OutputSettings output;
+  std::string model_path;
+  std::string out_dir;
+  EvaluationPath path = EvaluationPath::vulkan;
+  std::vector<std::string> devices{""};  // Vulkan: one worker per entry (vk::ContextOptions::device)
+  bool validation = false;
+  int prefetch = 1;                      // pairs prepared ahead per worker; 0 = one stage after the other
+  int prepare_threads = 1;               // per worker (prefetch >= 1): pairs prepared at the same time
+  std::string log_path;                  // "" = <out>/batch-logs/shard-K-of-N.jsonl
+  bool terminal = false;                 // progress bar instead of plain lines
+  // Test hook (MATCHBOOST_TEST_KILL_AFTER_PAIRS): the process SIGKILLs itself once this
+  // many pairs have been recorded done, as a crash or `kill -9` would stop it. 0 = never.
+  int kill_after_pairs = 0;
+};
+
+// The settings a pair's completion record holds (completion.hpp).
+std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash);
+
+// Runs the shard; returns the totals. Throws std::runtime_error for what stops the batch
+// (the model, the output folder, a write error), after the workers stopped.
+BatchTotals run_batch(const BatchOptions& options);
+
+}  // namespace matchboost::batch

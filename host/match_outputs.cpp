@@ -1,0 +1,132 @@
+#include "host/match_outputs.hpp"
+
+#include "host/disparity.hpp"
+#include "host/io/atomic_file.hpp"
+#include "host/io/flo.hpp"
+#include "host/io/kitti_png.hpp"
+#include "host/io/pfm.hpp"
+#include "host/io/png_bytes.hpp"
+#include "host/io/preview.hpp"
+#include "host/json_writer.hpp"
+#include "host/volume_decisions.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+namespace matchboost {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string shape_json(const std::vector<std::size_t>& shape) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i > 0) out += ',';
+    out += std::to_string(shape[i]);
+  }
+  return out + "]";
+}
+
+std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, const MatchProvenance& provenance,
+                         const std::vector<std::size_t>& shape) {
+  return "{\"mode\":" + JsonObject::quote(spec.mode) + ",\"left\":" + JsonObject::quote(provenance.left_path) +
+         ",\"right\":" + JsonObject::quote(provenance.right_path) + ",\"model\":" + JsonObject::quote(provenance.model_path) +
+         ",\"model_hash\":" + JsonObject::quote(provenance.model_hash) + "," + spec.candidate_json +
+         ",\"shape\":" + shape_json(shape) + ",\"dtype\":" + JsonObject::quote(dtype_name(settings.dtype)) +
+         ",\"volume_written\":" + (settings.write_volume ? "true" : "false") +
+         ",\"path\":" + JsonObject::quote(evaluation_path_name(provenance.path)) +
+         ",\"value\":\"cost = -H, the negated classifier response; lower is a better match; "
+         "NaN where the candidate leaves the second image\"}\n";
+}
+
+std::string write_stereo(const std::string& out, const MatchSpec& spec, int width, int height,
+                         std::span<const float> cost) {
+  const StereoVolume volume{width, height, spec.d_max - spec.d_min + 1, spec.d_min, cost};
+  const cv::Mat disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
+  io::write_pfm(out + "/disparity.pfm", disparity);
+  cv::Mat kitti = disparity.clone();
+  kitti.setTo(std::numeric_limits<float>::quiet_NaN(), valid == 0);  // KITTI: 0 = invalid
+  io::write_kitti_disparity(out + "/disparity.png", kitti);
+  io::write_png(out + "/valid.png", valid);
+  io::write_png(out + "/preview.png", io::colourise_disparity(disparity, static_cast<float>(spec.d_min),
+                                                              static_cast<float>(spec.d_max)));
+  char summary[96];
+  std::snprintf(summary, sizeof summary, "%.1f%% of pixels pass inverse matching",
+                100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()));
+  return summary;
+}
+
+std::string write_flow(const std::string& out, const MatchSpec& spec, int width, int height,
+                       std::span<const float> cost) {
+  const cv::Mat flow = flow_winner_take_all(cost, width, height, spec.candidates);
+  io::write_flo(out + "/flow.flo", flow);
+  io::write_png(out + "/preview.png", io::colourise_flow(flow, static_cast<float>(std::max(spec.flow_range, 1))));
+  return "winner-take-all flow written";
+}
+
+std::string write_change(const std::string& out, int width, int height, std::span<const float> cost) {
+  cv::Mat change;
+  change_probability(cost, width, height).convertTo(change, CV_8UC1, 255.0);
+  io::write_png(out + "/change.png", change);
+  cv::Mat colour;
+  cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);
+  io::write_png(out + "/preview.png", colour);
+  return std::to_string(cv::countNonZero(cv::Mat(change > 127))) + " pixels more likely changed than not";
+}
+
+}  // namespace
+
+MatchSpec stereo_spec(int d_min, int d_max) {
+  MatchSpec spec{"stereo", stereo_candidates(d_min, d_max), {static_cast<std::size_t>(d_max - d_min + 1)},
+                 "\"min_disparity\":" + std::to_string(d_min) + ",\"max_disparity\":" + std::to_string(d_max)};
+  spec.d_min = d_min;
+  spec.d_max = d_max;
+  return spec;
+}
+
+MatchSpec flow_spec(int range, int stride) {
+  MatchSpec spec{"flow", flow_candidates(range, stride), {}, ""};
+  const int steps = 2 * (range / stride) + 1, first = -(range / stride) * stride;
+  spec.volume_shape = {static_cast<std::size_t>(steps), static_cast<std::size_t>(steps)};
+  spec.candidate_json = "\"flow_range\":" + std::to_string(range) + ",\"flow_stride\":" + std::to_string(stride) +
+                        ",\"flow_first\":" + std::to_string(first);
+  spec.flow_range = range;
+  return spec;
+}
+
+MatchSpec change_spec() { return {"change", change_candidates(), {}, "\"candidates\":1"}; }
+
+const char* dtype_name(io::NpyDtype dtype) { return dtype == io::NpyDtype::float16 ? "float16" : "float32"; }
+
+std::vector<std::string> match_output_files(const std::string& mode, bool write_volume) {
+  std::vector<std::string> files;
+  if (write_volume) files.push_back("cost.npy");
+  files.push_back("cost.json");
+  if (mode == "stereo") files.insert(files.end(), {"disparity.pfm", "disparity.png", "valid.png", "preview.png"});
+  else if (mode == "flow") files.insert(files.end(), {"flow.flo", "preview.png"});
+  else if (mode == "change") files.insert(files.end(), {"change.png", "preview.png"});
+  else throw std::invalid_argument("unknown matching mode '" + mode + "' (stereo, flow, change)");
+  return files;
+}
+
+std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spec, const OutputSettings& settings,
+                                const MatchProvenance& provenance, int width, int height, std::span<const float> cost) {
+  std::vector<std::size_t> shape{static_cast<std::size_t>(height), static_cast<std::size_t>(width)};
+  shape.insert(shape.end(), spec.volume_shape.begin(), spec.volume_shape.end());
+  if (settings.write_volume) io::write_npy((fs::path(out_dir) / "cost.npy").string(), settings.dtype, shape, cost);
+  const std::string sidecar = sidecar_json(spec, settings, provenance, shape);
+  io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
+                            std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
+  if (spec.mode == "stereo") return write_stereo(out_dir, spec, width, height, cost);
+  if (spec.mode == "flow") return write_flow(out_dir, spec, width, height, cost);
+  if (spec.mode == "change") return write_change(out_dir, width, height, cost);
+  throw std::invalid_argument("unknown matching mode '" + spec.mode + "' (stereo, flow, change)");
+}
+
+}  // namespace matchboost
