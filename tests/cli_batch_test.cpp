@@ -1,0 +1,220 @@
+// End to end: `matchboost batch` on generated pairs with a small random model, run as a
+// user runs it: killed (SIGKILL) and resumed, mixing good and bad pairs, and split into
+// shards; and `matchboost verify` passing, and failing when a stage is perturbed.
+
+#include "host/model/random_model.hpp"
+#include "stack_fixtures.hpp"
+#include "temp_folder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <thread>
+
+namespace matchboost {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Every file under `root` but the logs (their timings differ from run to run), by
+// relative path, with its bytes.
+std::map<std::string, std::string> output_files(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(root)) {
+    const std::string relative = fs::relative(e.path(), root).string();
+    if (e.is_regular_file() && relative.rfind("batch-logs/", 0) != 0) files[relative] = read_text(e.path());
+  }
+  return files;
+}
+
+class BatchCommand : public testing::TempFolderTest {
+ protected:
+  static constexpr int kWidth = 41, kHeight = 27, kPairs = 6;
+
+  void SetUp() override {
+    std::string manifest = "# generated pairs\n";
+    for (int i = 0; i < kPairs; ++i) {
+      const cv::Mat left = testing::textured_image(kWidth, kHeight, 100u + static_cast<unsigned>(i));
+      cv::Mat right;
+      cv::copyMakeBorder(left(cv::Rect(2, 0, kWidth - 2, kHeight)), right, 0, 0, 0, 2, cv::BORDER_REFLECT);
+      const std::string n = std::to_string(i);
+      cv::imwrite(file("l" + n + ".png"), left);
+      cv::imwrite(file("r" + n + ".png"), right);
+      manifest += "l" + n + ".png r" + n + ".png pair" + n + "\n";
+    }
+    std::ofstream(file("pairs.txt")) << manifest;
+    model::RandomModelParams params;
+    params.stumps = 40;
+    const StackConfig config = testing::sampled_config(testing::textured_image(kWidth, kHeight, 31), 8);
+    model::save_model(file("model.mbm"), model::random_model({config.codebooks.begin(), config.codebooks.end()}, params));
+  }
+
+  std::string batch(const std::string& manifest, const std::string& out) const {
+    return std::string(MATCHBOOST_BINARY) + " batch --manifest " + file(manifest) + " --mode stereo --model " +
+           file("model.mbm") + " --out " + file(out) + " --fast-cpu --min-disparity 0 --max-disparity 5";
+  }
+
+  // Runs a shell command line; returns its wait status, output in `output`.
+  int shell(const std::string& command, std::string* output = nullptr) const {
+    const std::string log = file("log.txt");
+    const int status = std::system((command + " > " + log + " 2>&1").c_str());
+    if (output) *output = read_text(log);
+    return status;
+  }
+  static int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+  // The shell reports a child killed by SIGKILL as 128 + 9.
+  static bool killed(int status) {
+    return (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) || (WIFEXITED(status) && WEXITSTATUS(status) == 137);
+  }
+
+  // Starts the command and SIGKILLs it after `delay` (or when it ends first).
+  void kill_after(const std::string& command, std::chrono::milliseconds delay) const {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ::execl("/bin/sh", "sh", "-c", ("exec " + command + " > /dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(delay);
+    ::kill(child, SIGKILL);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+  }
+};
+
+TEST_F(BatchCommand, KilledAndResumedEqualsAnUninterruptedRun) {
+  std::string log;
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(exit_code(shell(batch("pairs.txt", "full"), &log)), 0) << log;
+  const auto uninterrupted = std::chrono::steady_clock::now() - start;
+  const std::map<std::string, std::string> expected = output_files(file("full"));
+  ASSERT_EQ(expected.size(), static_cast<std::size_t>(kPairs * 7));  // six outputs and done.json per pair
+
+  std::random_device seed;
+  std::mt19937 random(seed());
+  // Killed by the test hook right after a random number of pairs is recorded done...
+  const int after = std::uniform_int_distribution<int>(1, kPairs - 1)(random);
+  SCOPED_TRACE("killed after " + std::to_string(after) + " pairs");
+  EXPECT_TRUE(killed(shell("MATCHBOOST_TEST_KILL_AFTER_PAIRS=" + std::to_string(after) + " " + batch("pairs.txt", "resumed"))));
+  EXPECT_LT(output_files(file("resumed")).size(), expected.size());
+  // ... then by kill -9 at a random moment of the rerun, wherever it is ...
+  const auto delay = std::chrono::duration_cast<std::chrono::milliseconds>(uninterrupted) *
+                     std::uniform_int_distribution<int>(1, 100)(random) / 100;
+  SCOPED_TRACE("then killed after " + std::to_string(delay.count()) + " ms");
+  kill_after(batch("pairs.txt", "resumed"), delay);
+  // ... and rerun to the end: it skips what is done and redoes the rest.
+  ASSERT_EQ(exit_code(shell(batch("pairs.txt", "resumed"), &log)), 0) << log;
+  EXPECT_NE(log.find("skipped: already done"), std::string::npos) << log;
+  const std::map<std::string, std::string> resumed = output_files(file("resumed"));
+  ASSERT_EQ(resumed.size(), expected.size());
+  for (const auto& [name, bytes] : expected) {
+    ASSERT_TRUE(resumed.count(name)) << name << " missing (temporary files survive if the names differ)";
+    EXPECT_TRUE(resumed.at(name) == bytes) << name << " differs";
+  }
+  // A rerun of a finished batch does nothing but check.
+  ASSERT_EQ(exit_code(shell(batch("pairs.txt", "resumed"), &log)), 0) << log;
+  EXPECT_NE(log.find(std::to_string(kPairs) + " skipped"), std::string::npos) << log;
+  // A damaged output makes its pair unfinished again.
+  std::ofstream(file("resumed/pair3/disparity.pfm"), std::ios::app) << "x";
+  ASSERT_EQ(exit_code(shell(batch("pairs.txt", "resumed"), &log)), 0) << log;
+  EXPECT_NE(log.find("pair3 done"), std::string::npos) << log;
+  EXPECT_TRUE(read_text(file("resumed/pair3/disparity.pfm")) == expected.at("pair3/disparity.pfm"));
+}
+
+TEST_F(BatchCommand, BadPairsAreReportedAndTheRestFinish) {
+  std::ofstream(file("not-an-image.png")) << "text";
+  cv::imwrite(file("small.png"), testing::textured_image(30, kHeight, 7));
+  cv::imwrite(file("narrow.png"), testing::textured_image(4, kHeight, 8));
+  std::ofstream(file("mixed.txt")) << "l0.png r0.png good0\n"
+                                      "l1.png absent.png missing\n"
+                                      "not-an-image.png r1.png unreadable\n"
+                                      "l2.png small.png sizes\n"
+                                      "narrow.png narrow.png narrow\n"
+                                      "l3.png r3.png good1\n";
+  std::string log;
+  EXPECT_EQ(exit_code(shell(batch("mixed.txt", "mixed"), &log)), 4) << log;  // four pairs failed
+  EXPECT_NE(log.find("line 2 (missing): failed: " + file("absent.png") + ": no such file"), std::string::npos) << log;
+  EXPECT_NE(log.find("line 3 (unreadable): failed: " + file("not-an-image.png") + ": not a readable image"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("line 4 (sizes): failed: the images differ in size"), std::string::npos) << log;
+  EXPECT_NE(log.find("line 5 (narrow): failed: the candidate range is wider than the 4x27 image"), std::string::npos)
+      << log;
+  EXPECT_TRUE(fs::exists(file("mixed/good0/done.json")));
+  EXPECT_TRUE(fs::exists(file("mixed/good1/done.json")));
+  for (const char* bad : {"missing", "unreadable", "sizes", "narrow"}) EXPECT_FALSE(fs::exists(file("mixed/") + bad)) << bad;
+  const std::string json_log = read_text(file("mixed/batch-logs/shard-0-of-1.jsonl"));
+  EXPECT_NE(json_log.find("\"name\":\"sizes\",\"result\":\"failed\",\"reason\":\"the images differ"), std::string::npos);
+  EXPECT_NE(json_log.find("\"event\":\"end\",\"done\":2,\"skipped\":0,\"failed\":4"), std::string::npos) << json_log;
+  // A broken manifest stops the batch before any pair, naming the line.
+  std::ofstream(file("broken.txt")) << "l0.png r0.png\nonly-one-field.png\n";
+  EXPECT_EQ(exit_code(shell(batch("broken.txt", "broken"), &log)), 101) << log;
+  EXPECT_NE(log.find("broken.txt:2: expected FIRST SECOND [NAME]"), std::string::npos) << log;
+}
+
+TEST_F(BatchCommand, ThreeShardsCoverTheManifestExactlyOnce) {
+  std::string log;
+  for (int k = 0; k < 3; ++k)
+    ASSERT_EQ(exit_code(shell(batch("pairs.txt", "sharded") + " --shard " + std::to_string(k) + "/3", &log)), 0) << log;
+  std::map<std::string, int> done_by;
+  for (int k = 0; k < 3; ++k) {
+    std::istringstream lines(read_text(file("sharded/batch-logs/shard-" + std::to_string(k) + "-of-3.jsonl")));
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("\"result\":\"done\"") != std::string::npos) {
+        const std::size_t at = line.find("\"name\":\"") + 8;
+        ++done_by[line.substr(at, line.find('"', at) - at)];
+      }
+  }
+  ASSERT_EQ(done_by.size(), static_cast<std::size_t>(kPairs));
+  for (const auto& [name, times] : done_by) EXPECT_EQ(times, 1) << name;
+  for (int i = 0; i < kPairs; ++i) EXPECT_TRUE(fs::exists(file("sharded/pair" + std::to_string(i) + "/done.json")));
+  // The same split from a Slurm array (--array=1-3): task 2 is shard 1/3, already done.
+  ASSERT_EQ(exit_code(shell("SLURM_ARRAY_TASK_ID=2 SLURM_ARRAY_TASK_COUNT=3 SLURM_ARRAY_TASK_MIN=1 " +
+                                batch("pairs.txt", "sharded"),
+                            &log)),
+            0)
+      << log;
+  EXPECT_NE(log.find("shard 1/3 (slurm)"), std::string::npos) << log;
+  EXPECT_NE(log.find("0 done, 2 skipped"), std::string::npos) << log;
+}
+
+TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {
+  const std::string verify = std::string(MATCHBOOST_BINARY) + " verify --validation --size 32x24 --words 8 --stumps 50";
+  std::string log;
+  ASSERT_EQ(exit_code(shell(verify, &log)), 0) << log;
+  for (const char* row : {"integral images", "soft assignment", "representation stacks", "cost volume (vulkan)",
+                          "cost volume (fast cpu)"}) {
+    const std::size_t at = log.find(row);
+    ASSERT_NE(at, std::string::npos) << row << "\n" << log;
+    EXPECT_NE(log.substr(at, log.find('\n', at) - at).find(" pass"), std::string::npos) << log;
+  }
+  ASSERT_EQ(exit_code(shell("MATCHBOOST_VERIFY_PERTURB=integral,assign,stack,costvolume,fastcpu " + verify, &log)), 1)
+      << log;
+  EXPECT_NE(log.find("5 check(s) failed"), std::string::npos) << log;
+  ASSERT_EQ(exit_code(shell("MATCHBOOST_VERIFY_PERTURB=costvolume " + verify, &log)), 1) << log;
+  EXPECT_NE(log.find("cost volume (vulkan)     1 of"), std::string::npos) << log;
+  EXPECT_NE(log.find("1 check(s) failed"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace matchboost
