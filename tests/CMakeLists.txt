@@ -35,3 +35,7 @@ matchboost_cli_test(codebooks_help 0 "--samples-per-image N.*default: 3000" code
 matchboost_cli_test(codebooks_missing_images 1 "/nonexistent/train: no such file or folder" codebooks --images /nonexistent/train)
 matchboost_cli_test(stereo_help 0 "usage: matchboost stereo LEFT RIGHT.*--max-disparity D.*default: 63" stereo --help)
 matchboost_cli_test(stereo_needs_model 2 "--model FILE is required" stereo a.png b.png --out /tmp/x)
+matchboost_cli_test(batch_help 0 "--manifest FILE.*--shard K/N.*--devices LIST" batch --help)
+matchboost_cli_test(batch_needs_manifest 2 "batch: --manifest FILE is required" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
+matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)

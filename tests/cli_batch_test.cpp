@@ -170,6 +170,9 @@ TEST_F(BatchCommand, BadPairsAreReportedAndTheRestFinish) {
   std::ofstream(file("broken.txt")) << "l0.png r0.png\nonly-one-field.png\n";
   EXPECT_EQ(exit_code(shell(batch("broken.txt", "broken"), &log)), 101) << log;
   EXPECT_NE(log.find("broken.txt:2: expected FIRST SECOND [NAME]"), std::string::npos) << log;
+  // So does an output folder that cannot be created.
+  EXPECT_EQ(exit_code(shell(batch("mixed.txt", "not-an-image.png/out"), &log)), 101) << log;
+  EXPECT_NE(log.find("not-an-image.png/out: cannot create the output folder"), std::string::npos) << log;
 }
 
 TEST_F(BatchCommand, ThreeShardsCoverTheManifestExactlyOnce) {
@@ -196,6 +199,21 @@ TEST_F(BatchCommand, ThreeShardsCoverTheManifestExactlyOnce) {
       << log;
   EXPECT_NE(log.find("shard 1/3 (slurm)"), std::string::npos) << log;
   EXPECT_NE(log.find("0 done, 2 skipped"), std::string::npos) << log;
+}
+
+// Two Vulkan workers on one device (two contexts, the next pairs prepared while others are
+// evaluated) write what one worker writes, with the validation layer silent.
+TEST_F(BatchCommand, TwoDeviceWorkersWriteWhatOneWrites) {
+  std::ofstream(file("three.txt")) << "l0.png r0.png pair0\nl1.png r1.png pair1\nl2.png r2.png pair2\n";
+  const std::string vulkan = std::string(MATCHBOOST_BINARY) + " batch --manifest " + file("three.txt") +
+                             " --mode flow --flow-range 1 --model " + file("model.mbm") + " --validation --out ";
+  std::string log;
+  ASSERT_EQ(exit_code(shell(vulkan + file("one") + " --devices 0", &log)), 0) << log;
+  ASSERT_EQ(exit_code(shell(vulkan + file("two") + " --devices 0,0", &log)), 0) << log;
+  const std::string json_log = read_text(file("two/batch-logs/shard-0-of-1.jsonl"));
+  EXPECT_NE(json_log.find("\"worker\":1"), std::string::npos) << json_log;
+  EXPECT_TRUE(output_files(file("one")) == output_files(file("two")));
+  EXPECT_EQ(output_files(file("two")).size(), 3u * 5u);  // four outputs and done.json per pair
 }
 
 TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {

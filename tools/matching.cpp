@@ -101,8 +101,8 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec) {
   if (left.size() != right.size())
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
-  check_candidates_fit(spec.candidates, left.cols, left.rows);
   const Matcher matcher(model::load_model(model_path), options);
+  check_candidates_fit(spec.candidates, left.cols, left.rows);  // as a batch does (a bad pair there)
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
   std::error_code error;
   fs::create_directories(out_dir, error);
