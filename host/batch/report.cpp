@@ -77,7 +77,7 @@ void BatchReporter::pair(const PairReport& r) {
   if (!r.reason.empty()) json.add("reason", r.reason);
   json.add("worker", r.worker).add("device", r.device).add("width", r.width).add("height", r.height);
   json.add("check_ms", r.check_ms).add("read_ms", r.read_ms).add("features_ms", r.features_ms);
-  json.add("volume_ms", r.volume_ms).add("write_ms", r.write_ms);
+  json.add("volume_ms", r.volume_ms).add("write_ms", r.write_ms).add("elapsed_s", seconds_since(start_));
   log_.append(json.str());
 
   switch (r.result) {

@@ -2,7 +2,8 @@
 // What a batch run tells its user and leaves for later analysis: a progress bar on a
 // terminal (pairs done, pixels/s, ETA) or one plain line per pair otherwise, every failure
 // on stderr with its manifest line and reason, and a JSON-lines log with one object per
-// pair (stage timings, device, result) between a "start" and an "end" object.
+// pair (stage timings, device, result, seconds since the start) between a "start" and an
+// "end" object.
 
 #include <cstdio>
 #include <chrono>
