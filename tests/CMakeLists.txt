@@ -40,3 +40,7 @@ matchboost_cli_test(stereo_crf_bad_sigma 2 "--crf-sigma-app must be positive, go
 matchboost_cli_test(stereo_crf_both 2 "--crf and --no-crf exclude each other" stereo a.png b.png --out /tmp/x --crf --no-crf)
 matchboost_cli_test(bench_crf_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"reference\""
   bench --json --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)
+matchboost_cli_test(batch_help 0 "--manifest FILE.*--shard K/N.*--devices LIST" batch --help)
+matchboost_cli_test(batch_needs_manifest 2 "batch: --manifest FILE is required" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
+matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)

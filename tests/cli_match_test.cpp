@@ -127,7 +127,7 @@ TEST_F(MatchCommand, StereoCrfWritesRegularisedOutputsOnlyWhenAsked) {
   ASSERT_EQ(run(common + file("plain"), &log), 0) << log;
   EXPECT_FALSE(fs::exists(file("plain/disparity_crf.pfm")));
   ASSERT_EQ(run(common + file("crf") + " --crf --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
-  EXPECT_NE(log.find("stereo CRF: 2 mean-field iterations"), std::string::npos) << log;
+  EXPECT_NE(log.find("CRF: 2 mean-field iterations"), std::string::npos) << log;
   const cv::Mat disparity = io::read_pfm(file("crf/disparity_crf.pfm"));
   ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));
   for (int y = 0; y < kHeight; ++y)

@@ -8,8 +8,8 @@
 #include "kernels_ref/soft_assign.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/image_input.hpp"
-#include "tools/json_writer.hpp"
+#include "host/io/image_input.hpp"
+#include "host/json_writer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -96,7 +96,7 @@ int run_codebooks(std::span<char* const> args) {
   const bool progress_on_terminal = isatty(fileno(stdout)) != 0;
   std::vector<codebook::VocabularyReport> reports;
   const std::vector<codebook::Codebook> books = codebook::train_vocabularies(
-      images.size(), [&](std::size_t i) { return read_colour(images[i]); }, params,
+      images.size(), [&](std::size_t i) { return io::read_colour(images[i]); }, params,
       [&](std::size_t done, std::size_t total) {
         if (progress_on_terminal) {
           std::printf("\r  descriptors: %zu/%zu images (%.0f s)", done, total, seconds_since(start));

@@ -24,6 +24,8 @@ constexpr Subcommand kSubcommands[] = {
     {"flow", "cost volume and winner-take-all optical flow of two frames", matchboost::tools::run_flow},
     {"change", "per-pixel change probability between two aligned images", matchboost::tools::run_change},
     {"eval", "score a model (and OpenCV baselines) on a dataset folder with ground truth", matchboost::tools::run_eval},
+    {"batch", "the outputs of stereo, flow or change for every pair of a manifest: resumable, sharded", matchboost::tools::run_batch},
+    {"verify", "check every stage of the device against the CPU reference on one input", matchboost::tools::run_verify},
     {"random-model", "write a seeded random model over given vocabularies (tests, benchmarks)", matchboost::tools::run_random_model},
     {"devices", "list the Vulkan devices and the limits matchboost reads from them", matchboost::tools::run_devices},
 };

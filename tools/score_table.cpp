@@ -1,7 +1,7 @@
 #include "tools/score_table.hpp"
 
 #include "host/io/atomic_file.hpp"
-#include "tools/json_writer.hpp"
+#include "host/json_writer.hpp"
 
 #include <algorithm>
 #include <cmath>

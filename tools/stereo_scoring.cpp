@@ -47,6 +47,11 @@ std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat
   return row;
 }
 
+void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
+                       const cv::Mat& truth, const cv::Mat& nonoccluded, double milliseconds) {
+  table.add(pair, method, stereo_score_row(disparity, truth, nonoccluded), milliseconds);
+}
+
 void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume, const cv::Mat& truth,
                     const cv::Mat& nonoccluded, double milliseconds) {
   const cv::Mat disparity = winner_take_all(volume);

@@ -24,6 +24,9 @@ std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat
 void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume, const cv::Mat& truth,
                     const cv::Mat& nonoccluded, double milliseconds);
 
+// A row for any other disparity map (e.g. "model_crf", the regularised one).
+void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
+                       const cv::Mat& truth, const cv::Mat& nonoccluded, double milliseconds);
 // Runs StereoSGBM and StereoBM over 0..max_disparity and adds their rows "sgbm", "bm".
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
                               int max_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded);
