@@ -3,6 +3,7 @@
 #include "host/codebook/splitmix64.hpp"
 #include "host/parallel.hpp"
 #include "kernels_ref/local_planes.hpp"
+#include "crf_messages.inc"
 
 #include <algorithm>
 #include <chrono>
@@ -16,8 +17,8 @@ namespace matchboost {
 namespace {
 
 constexpr int kMoments = 6;              // Q, xQ, yQ, x²Q, xyQ, y²Q per label
-constexpr double kTruncation = 5.0;      // standard deviations of the compatibility kept
-constexpr double kNegligibleMass = 1e-12;  // a_i(l') below this contributes nothing
+constexpr double kTruncation = MB_CRF_TRUNCATION;          // shared with shaders/crf_messages.comp
+constexpr double kNegligibleMass = MB_CRF_NEGLIGIBLE_MASS;
 
 std::size_t index(std::size_t pixel, int labels, int label) {
   return pixel * static_cast<std::size_t>(labels) + static_cast<std::size_t>(label);
@@ -204,6 +205,16 @@ std::vector<int> argmax_labels(std::span<const float> q, int labels) {
   return best;
 }
 
+PlaneFitParams plane_fit_params(const CrfParams& params, int iteration) {
+  PlaneFitParams planes;
+  planes.sigma_app = params.sigma_app;
+  planes.sigma_loc = params.sigma_loc;
+  planes.samples = params.ransac_samples;
+  planes.hypotheses = params.ransac_hypotheses;
+  planes.seed = codebook::derive_seed(params.seed, static_cast<std::uint64_t>(iteration));
+  return planes;
+}
+
 MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, int labels, const CrfParams& params,
                            MessagePassing passing) {
   const std::size_t n = image.pixels();
@@ -218,11 +229,6 @@ MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, 
     lattice = std::make_unique<PermutohedralLattice>(features, 5);
     filter = lattice_filter(*lattice);
   }
-  PlaneFitParams planes;
-  planes.sigma_app = params.sigma_app;
-  planes.sigma_loc = params.sigma_loc;
-  planes.samples = params.ransac_samples;
-  planes.hypotheses = params.ransac_hypotheses;
 
   MeanFieldResult result;
   result.q.assign(unary.size(), 0.0f);
@@ -231,8 +237,8 @@ MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, 
   for (int it = 0; it < params.iterations; ++it) {
     const auto start = std::chrono::steady_clock::now();
     if (params.planarity) {
-      planes.seed = codebook::derive_seed(params.seed, static_cast<std::uint64_t>(it));
-      slopes = fit_local_planes(image.width, image.height, image.colour, argmax_labels(result.q, labels), planes);
+      slopes = fit_local_planes(image.width, image.height, image.colour, argmax_labels(result.q, labels),
+                                plane_fit_params(params, it));
     }
     if (passing == MessagePassing::lattice)
       filtered_messages(filter, image, result.q, labels, slopes, params.sigma_pln, messages);

@@ -29,6 +29,7 @@
 // compatibility). Terms beyond 5 standard deviations are dropped (< 1e-6 of a_i(l')).
 // tests/mean_field_test.cpp measures this against the exact O(N² L²) messages.
 
+#include "kernels_ref/local_planes.hpp"
 #include "kernels_ref/permutohedral.hpp"
 
 #include <cstdint>
@@ -91,6 +92,10 @@ struct MeanFieldResult {
   std::vector<double> iteration_ms;
   std::vector<float> changes;  // largest marginal change per iteration
 };
+
+// The plane fit of iteration `iteration` (0-based): the CRF's kernel widths and RANSAC
+// sizes, and a seed derived from params.seed and the iteration.
+PlaneFitParams plane_fit_params(const CrfParams& params, int iteration);
 
 // Mean field from Q = softmax(-U): each iteration fits the local planes on the argmax of
 // the current marginals (when params.planarity), passes messages, and updates.
