@@ -40,3 +40,6 @@ matchboost_cli_test(stereo_crf_bad_sigma 2 "--crf-sigma-app must be positive, go
 matchboost_cli_test(stereo_crf_both 2 "--crf and --no-crf exclude each other" stereo a.png b.png --out /tmp/x --crf --no-crf)
 matchboost_cli_test(bench_crf_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"reference\""
   bench --json --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)
+# The device row of the same stage, checked against the reference, validation on.
+matchboost_cli_test(bench_crf_vulkan_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"vulkan\".*\"argmax_differ_not_tie\":"
+  bench --json --validation --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)

@@ -127,7 +127,7 @@ TEST_F(MatchCommand, StereoCrfWritesRegularisedOutputsOnlyWhenAsked) {
   ASSERT_EQ(run(common + file("plain"), &log), 0) << log;
   EXPECT_FALSE(fs::exists(file("plain/disparity_crf.pfm")));
   ASSERT_EQ(run(common + file("crf") + " --crf --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
-  EXPECT_NE(log.find("stereo CRF: 2 mean-field iterations"), std::string::npos) << log;
+  EXPECT_NE(log.find("stereo CRF (CPU reference): 2 mean-field iterations"), std::string::npos) << log;
   const cv::Mat disparity = io::read_pfm(file("crf/disparity_crf.pfm"));
   ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));
   for (int y = 0; y < kHeight; ++y)
@@ -141,6 +141,12 @@ TEST_F(MatchCommand, StereoCrfWritesRegularisedOutputsOnlyWhenAsked) {
   EXPECT_EQ(confidence.size(), cv::Size(kWidth, kHeight));
   EXPECT_EQ(confidence.at<std::uint8_t>(0, 0), 255);  // x = 0: only d = 0 is possible, entropy 0
   EXPECT_EQ(io::read_image_unchanged(file("crf/preview_crf.png")).type(), CV_8UC3);
+  // The Vulkan evaluation path runs the CRF on its device too.
+  std::string device_command = common + file("crf_vulkan") + " --crf --crf-iterations 2 --crf-sigma-loc 3";
+  device_command.erase(device_command.find(" --fast-cpu"), std::string(" --fast-cpu").size());
+  ASSERT_EQ(run(device_command, &log), 0) << log;
+  EXPECT_NE(log.find("stereo CRF (vulkan): 2 mean-field iterations"), std::string::npos) << log;
+  EXPECT_EQ(io::read_pfm(file("crf_vulkan/disparity_crf.pfm")).size(), cv::Size(kWidth, kHeight));
 }
 
 TEST_F(MatchCommand, BadInputFailsClearlyAndWritesNothing) {

@@ -57,8 +57,11 @@ struct CrfBenchOptions {
 
 // Mean-field iterations of the stereo CRF (host/crf/stereo_crf.hpp) on the pair with an
 // absolute-difference cost volume over `labels` disparities, without and with local
-// planarity: median ms per iteration and pixel-labels per second, CPU reference (no
-// device kernels yet).
-std::vector<BenchRow> bench_crf(const cv::Mat& left, const cv::Mat& right, const CrfBenchOptions& options);
+// planarity: median ms per iteration (wall time, plane fit included) and pixel-labels per
+// second, CPU reference and Vulkan device; the device row also gives the median CPU plane
+// fit, the labels/slopes round trip around it and the kernels' GPU time. Throws if the
+// device's marginals disagree with the reference's (host/crf/marginal_agreement.hpp).
+std::vector<BenchRow> bench_crf(const vk::Context& context, const cv::Mat& left, const cv::Mat& right,
+                                const CrfBenchOptions& options);
 
 }  // namespace matchboost::tools

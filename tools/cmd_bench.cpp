@@ -51,7 +51,7 @@ int run_bench(std::span<char* const> args) {
                         "            --cv-stumps stumps over --cv-disparities disparities (stump evaluations/s);\n"
                         "  crf       mean-field iterations of the stereo CRF on the --cv-crop with an absolute-\n"
                         "            difference volume of --crf-labels disparities, without and with planarity\n"
-                        "            (ms per iteration, pixel-labels/s; CPU reference only so far).\n"
+                        "            (ms per iteration, pixel-labels/s; the plane fit runs on the CPU on both paths).\n"
                         "Every device result is checked against the reference. The shipped default pair is the\n"
                         "full-size Middlebury Aloe pair from Debian's opencv-doc.");
   parser.option("left", "PATH", kAloeLeft, "left image");
@@ -125,7 +125,7 @@ int run_bench(std::span<char* const> args) {
     for (BenchRow& row : bench_cost_volume(context, left(crop).clone(), right(crop).clone(), config, cost_volume))
       rows.push_back(std::move(row));
   if (run_crf)
-    for (BenchRow& row : bench_crf(left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
+    for (BenchRow& row : bench_crf(context, left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());
 

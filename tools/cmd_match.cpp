@@ -97,13 +97,14 @@ int run_stereo(std::span<char* const> args) {
   std::printf("stereo: %.1f%% of pixels pass inverse matching; outputs in %s\n",
               100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()), r.out_dir.c_str());
   if (crf) {
-    const StereoCrfResult regularised = regularise_stereo(volume, r.left, valid, crf_settings);
+    // The evaluation path's device (--cpu / --fast-cpu: none, the CPU reference).
+    const StereoCrfResult regularised = regularise_stereo(volume, r.left, valid, crf_settings, r.matcher->context());
     write_stereo_crf_outputs(r.out_dir, regularised, d_min, d_max);
     const MeanFieldResult& mf = regularised.mean_field;
     double total_ms = 0.0;
     for (const double ms : mf.iteration_ms) total_ms += ms;
-    std::printf("stereo CRF: %d mean-field iterations, %.1f ms each, last marginal change %.2g; disparity_crf.pfm\n",
-                mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0, mf.changes.empty() ? 0.0 : mf.changes.back());
+    std::printf("stereo CRF (%s): %d mean-field iterations, %.1f ms each, last marginal change %.2g; disparity_crf.pfm\n",
+                r.matcher->context() ? "vulkan" : "CPU reference", mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0, mf.changes.empty() ? 0.0 : mf.changes.back());
   }
   if (!truth_full.empty()) score_against_truth(r, volume, truth_full, truth_path, d_max);
   return 0;

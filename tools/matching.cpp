@@ -91,7 +91,8 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
                  : parser.is_set("cpu")    ? EvaluationPath::reference
                                            : EvaluationPath::vulkan;
   options.device = parser.get("device");
-  const Matcher matcher(model::load_model(model_path), options);
+  const auto shared_matcher = std::make_shared<const Matcher>(model::load_model(model_path), options);
+  const Matcher& matcher = *shared_matcher;
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
   std::error_code error;
   fs::create_directories(out_dir, error);
@@ -100,7 +101,7 @@ MatchResult run_matching(const cli::ArgParser& parser, const MatchRequest& reque
 
   const bool terminal = isatty(fileno(stdout)) != 0;
   MatchTimings timings;
-  MatchResult result{left.cols, left.rows, {}, out_dir, left, right, full_size, left_path};
+  MatchResult result{left.cols, left.rows, {}, out_dir, left, right, full_size, left_path, shared_matcher};
   result.cost = matcher.cost_volume(
       left, right, request.candidates,
       [&](int, int row_end) {

@@ -3,6 +3,7 @@
 // building both representation stacks, evaluating the classifier over every pixel and
 // candidate (device or CPU reference), and writing the cost volume with its sidecar.
 
+#include "host/matcher.hpp"
 #include "host/model/model.hpp"
 #include "host/vk/context.hpp"
 #include "kernels_ref/stumps.hpp"
@@ -35,6 +36,9 @@ struct MatchResult {
   cv::Mat left, right;  // the two images as matched (after --scale)
   cv::Size full_size;   // their size as read
   std::string left_path;
+  // The matcher that computed the volume: its evaluation path and, on the Vulkan path,
+  // its device, which later stages (the CRF) reuse.
+  std::shared_ptr<const Matcher> matcher;
 };
 
 // Reads LEFT RIGHT (the two positional arguments), resized by --scale, and --model, builds the stacks on

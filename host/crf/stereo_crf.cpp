@@ -1,5 +1,6 @@
 #include "host/crf/stereo_crf.hpp"
 
+#include "host/crf/device_mean_field.hpp"
 #include "host/io/pfm.hpp"
 #include "host/io/png_bytes.hpp"
 #include "host/io/preview.hpp"
@@ -37,13 +38,15 @@ std::vector<float> crf_colour(const cv::Mat& bgr) {
 }
 
 StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
-                                  const CrfParams& params) {
+                                  const CrfParams& params, const vk::Context* device) {
   if (left_bgr.cols != volume.width || left_bgr.rows != volume.height)
     throw std::invalid_argument("stereo CRF: the image is not the volume's size");
   const std::vector<float> colour = crf_colour(left_bgr);
   const std::vector<float> unary = stereo_unary(volume, valid);
   StereoCrfResult result;
-  result.mean_field = mean_field({volume.width, volume.height, colour}, unary, volume.disparities, params);
+  const CrfImage image{volume.width, volume.height, colour};
+  result.mean_field = device ? DeviceMeanField(*device, image, volume.disparities, params).run(unary)
+                             : mean_field(image, unary, volume.disparities, params);
 
   // The marginals as a cost volume, -log Q, so the unary's decision rule applies.
   const std::vector<float>& q = result.mean_field.q;

@@ -4,6 +4,7 @@
 // unary from the classifier and the kernels on the left image's colours.
 
 #include "host/disparity.hpp"
+#include "host/vk/context.hpp"
 #include "kernels_ref/mean_field.hpp"
 
 #include <opencv2/core.hpp>
@@ -32,9 +33,11 @@ struct StereoCrfResult {
   cv::Mat confidence;          // CV_32FC1 in [0, 1]: 1 - entropy(Q) / log(disparities)
 };
 
-// Throws std::invalid_argument when the image or mask does not match the volume.
+// Mean field on `device` (host/crf/device_mean_field.hpp) or, when it is null, on the
+// CPU reference. Throws std::invalid_argument when the image or mask does not match the
+// volume.
 StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
-                                  const CrfParams& params);
+                                  const CrfParams& params, const vk::Context* device = nullptr);
 
 // disparity_crf.pfm, confidence.png (confidence x 255) and preview_crf.png in `dir`.
 void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max);
