@@ -54,7 +54,7 @@ std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, 
 }
 
 std::string write_stereo(const std::string& out, const MatchSpec& spec, const OutputSettings& settings,
-                         const cv::Mat& first, std::span<const float> cost) {
+                         const vk::Context* device, const cv::Mat& first, std::span<const float> cost) {
   const StereoVolume volume{first.cols, first.rows, spec.d_max - spec.d_min + 1, spec.d_min, cost};
   const cv::Mat disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
   io::write_pfm(out + "/disparity.pfm", disparity);
@@ -68,13 +68,13 @@ std::string write_stereo(const std::string& out, const MatchSpec& spec, const Ou
   int used = std::snprintf(summary, sizeof summary, "%.1f%% of pixels pass inverse matching",
                            100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()));
   if (settings.crf) {
-    const StereoCrfResult regularised = regularise_stereo(volume, first, valid, *settings.crf);
+    const StereoCrfResult regularised = regularise_stereo(volume, first, valid, *settings.crf, device);
     write_stereo_crf_outputs(out, regularised, spec.d_min, spec.d_max);
     const MeanFieldResult& mf = regularised.mean_field;
     double total_ms = 0.0;
     for (const double ms : mf.iteration_ms) total_ms += ms;
     std::snprintf(summary + used, sizeof summary - static_cast<std::size_t>(used),
-                  "; CRF: %d mean-field iterations, %.0f ms each", mf.iterations,
+                  "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference", mf.iterations,
                   mf.iterations ? total_ms / mf.iterations : 0.0);
   }
   return summary;
@@ -144,7 +144,7 @@ std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spe
   const std::string sidecar = sidecar_json(spec, settings, provenance, shape);
   io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
                             std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
-  if (spec.mode == "stereo") return write_stereo(out_dir, spec, settings, first, cost);
+  if (spec.mode == "stereo") return write_stereo(out_dir, spec, settings, provenance.device, first, cost);
   if (spec.mode == "flow") return write_flow(out_dir, spec, width, height, cost);
   if (spec.mode == "change") return write_change(out_dir, width, height, cost);
   throw std::invalid_argument("unknown matching mode '" + spec.mode + "' (stereo, flow, change)");

@@ -48,6 +48,8 @@ struct MatchProvenance {
   std::string left_path, right_path, model_path, model_hash;
   EvaluationPath path = EvaluationPath::vulkan;
   double scale = 1.0;  // the images were resized by this before matching
+  // The Vulkan device that computed the volume (null on the CPU paths); the CRF runs there too.
+  const vk::Context* device = nullptr;
 };
 
 // The names of the files write_match_outputs writes for `mode`, in the order it writes

@@ -137,7 +137,8 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
 
   const std::string summary =
       write_match_outputs(out_dir, spec, settings,
-                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, scale},
+                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, scale,
+                           matcher.context()},
                           left, cost);
   clock.lap("write");
   std::printf("%s: %s; outputs in %s\n", mode.c_str(), summary.c_str(), out_dir.c_str());

@@ -221,7 +221,8 @@ class BatchRun {
       throw std::runtime_error(folder + ": cannot create the pair's output folder: " + error.message());
     clear_pair_folder(folder, every_output_name());
     write_match_outputs(folder, options_.spec, options_.output,
-                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path()},
+                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(), 1.0,
+                         matcher.context()},
                         job.first, cost);
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The main job: `matchboost stereo` on the full-size Middlebury Aloe pair that Debian's
+# opencv-doc ships (1282x1110, not in any training data), with the shipped stereo model,
+# downscaled to third size (the model was trained on third-size Middlebury 2005/2006),
+# printing the bad-pixel rates against aloeGT.png beside OpenCV's StereoSGBM/StereoBM.
+#
+#   bash scripts/aloe.sh [--full-size] [more `matchboost stereo` options, e.g. --crf]
+#
+# Outputs in out/aloe (out/aloe-full with --full-size). Runs on the first Vulkan GPU;
+# without one (lavapipe only) on the fast CPU path, which is bit-identical and faster
+# than software Vulkan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+data=/usr/share/doc/opencv-doc/examples/data
+binary=./build/matchboost
+model=assets/stereo-middlebury2006.mbmodel
+# Aloe's largest disparity is 211 full-size pixels; the range adds the 8 px margin that
+# `matchboost eval` adds to ground-truth maxima.
+scale=0.3333333333 max_disparity=79 out=out/aloe
+if [[ "${1:-}" == "--full-size" ]]; then
+  shift
+  scale=1 max_disparity=219 out=out/aloe-full
+fi
+for file in "$data/aloeL.jpg" "$data/aloeR.jpg" "$data/aloeGT.png"; do
+  [[ -r "$file" ]] || { echo "aloe.sh: $file is missing (apt-get install opencv-doc, or scripts/install-deps.sh)" >&2; exit 1; }
+done
+[[ -x "$binary" ]] || { echo "aloe.sh: $binary is missing: build first (see README)" >&2; exit 1; }
+
+path=(--fast-cpu)
+if "$binary" devices | grep -Eq '\[(discrete|integrated|virtual),'; then path=(); fi
+
+exec "$binary" stereo "$data/aloeL.jpg" "$data/aloeR.jpg" --model "$model" --out "$out" \
+  --scale "$scale" --max-disparity "$max_disparity" --truth "$data/aloeGT.png" "${path[@]}" "$@"
