@@ -135,6 +135,19 @@ TEST(Boosting, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(model::encode_model(resumed.model), model::encode_model(whole.model));
   EXPECT_EQ(resumed.losses, whole.losses);
 
+  // A shorter model from the longer run's checkpoint, without building anything.
+  training::TrainConfig shorter = t.config;
+  shorter.boost.rounds = 7;
+  const training::TrainRun cut = training::train_matching_model(t.pairs, t.codebooks, shorter, checkpoint, 100);
+  ASSERT_EQ(cut.model.stumps.size(), 7u);
+  EXPECT_TRUE(std::equal(cut.model.stumps.begin(), cut.model.stumps.end(), whole.model.stumps.begin(),
+                         [](const model::Stump& a, const model::Stump& b) {
+                           return a.representation == b.representation && a.rectangle == b.rectangle &&
+                                  a.channel == b.channel && a.theta == b.theta && a.a == b.a && a.b == b.b;
+                         }));
+  EXPECT_EQ(cut.losses, std::vector<double>(whole.losses.begin(), whole.losses.begin() + 8));
+  EXPECT_EQ(cut.positives, 0u);
+
   training::TrainConfig other = t.config;
   other.sampling.margin = 3.0;
   EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, other, checkpoint), std::runtime_error);

@@ -172,7 +172,10 @@ int run_train(std::span<char* const> args) {
   const training::TrainRun run = training::train_matching_model(pairs, std::move(codebooks), config, checkpoint,
                                                                 checkpoint_every, callbacks, [] { return g_stop_requested.load(); });
   if (terminal) std::printf("\n");
-  std::printf("  %zu positives, %zu negatives%s\n", run.positives, run.negatives, run.resumed ? " (resumed from checkpoint)" : "");
+  if (run.positives > 0)
+    std::printf("  %zu positives, %zu negatives%s\n", run.positives, run.negatives, run.resumed ? " (resumed from checkpoint)" : "");
+  else
+    std::printf("  taken from checkpoint %s, which is at or past round %d\n", checkpoint.c_str(), config.boost.rounds);
 
   // The loss curve: rounds of earlier processes (resumed) have no time of this process.
   std::string csv = "round,loss,seconds\n";

@@ -32,9 +32,12 @@ std::string quoted(const std::string& s) {
   return out;
 }
 
-// What a checkpoint must agree with: the configuration, the codebooks and the pairs.
-std::string fingerprint(const TrainConfig& config, const std::vector<codebook::Codebook>& codebooks,
+// What a checkpoint must agree with: the configuration, the codebooks and the pairs. Not
+// the number of rounds: round m does not depend on how many follow, so a run may be
+// extended, or a shorter model taken from a longer run's checkpoint.
+std::string fingerprint(TrainConfig config, const std::vector<codebook::Codebook>& codebooks,
                         std::span<const datasets::GroundTruthPair> pairs) {
+  config.boost.rounds = 0;
   std::string names;
   for (const datasets::GroundTruthPair& p : pairs) {
     names += p.name;
@@ -97,6 +100,17 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
     skeleton = std::move(c.model);
     resumed_state = std::move(c.state);
     run.resumed = true;
+    const auto rounds = static_cast<std::size_t>(config.boost.rounds);
+    if (resumed_state->stumps.size() >= rounds) {
+      // Already there: the first `rounds` stumps are exactly the model of a run that
+      // stopped at `rounds`; no features need building.
+      run.model = std::move(skeleton);
+      run.model.stumps.assign(resumed_state->stumps.begin(), resumed_state->stumps.begin() + static_cast<std::ptrdiff_t>(rounds));
+      run.model.training_config = config_json(config);
+      run.losses.assign(resumed_state->losses.begin(), resumed_state->losses.begin() + static_cast<std::ptrdiff_t>(rounds) + 1);
+      model::validate(run.model);
+      return run;
+    }
   } else {
     skeleton.codebooks = std::move(codebooks);
     skeleton.cell = config.cell;

@@ -41,8 +41,10 @@ struct TrainRun {
 };
 
 // Trains on `pairs` with `codebooks`. With a checkpoint path, resumes from it when it
-// exists (it must belong to the same configuration, data and codebooks: otherwise
-// std::runtime_error) and rewrites it every `checkpoint_every` rounds and at the end.
+// exists (it must belong to the same configuration, data and codebooks — the round count
+// aside: otherwise std::runtime_error) and rewrites it every `checkpoint_every` rounds
+// and at the end. A checkpoint at or past config.boost.rounds gives the model of its
+// first `rounds` stumps at once (positives and negatives are then 0: nothing is built).
 // `stop` (optional) is polled after every round: a stopped run writes its checkpoint
 // and returns the partial model.
 TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
