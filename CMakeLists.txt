@@ -47,6 +47,7 @@ add_library(matchboost_core STATIC
   host/representation_stack.cpp
   host/cost_volume.cpp
   host/stumps_fast.cpp
+  host/stumps_fast_stereo.cpp
   host/classifier.cpp
   host/disparity.cpp
   host/matcher.cpp

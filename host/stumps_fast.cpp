@@ -26,7 +26,7 @@ void interior_box_sums(std::span<const std::uint32_t> plane, int gw, int gh, box
 
 void accumulate_stumps_fast(const RepresentationPair& planes, int width, int height, std::span<const StumpSpec> stumps,
                             std::span<const CandidateOffset> candidates, int row_begin, int row_end,
-                            std::span<std::int32_t> acc) {
+                            std::span<std::int32_t> acc, FastCpuKernel kernel) {
   check_stump_inputs(planes, width, height, stumps, candidates, row_begin, row_end, acc);
   const IntegralShape& shape = planes.image1->shape;
   const std::size_t per_row = static_cast<std::size_t>(width) * candidates.size();
@@ -43,6 +43,12 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
   bool stereo_like = true;
   for (std::size_t c = 0; c < n; ++c)
     stereo_like = stereo_like && candidates[c].dy == 0 && candidates[c].dx == -d0 - static_cast<int>(c);
+  if (stereo_like) {
+    accumulate_stumps_fast_stereo(planes, width, height, stumps, d0, static_cast<int>(n), row_begin, row_end, acc, kernel);
+    return;
+  }
+  // Other candidate sets (flow, change): per stump, tables of box sums over the rows a
+  // worker reads, the uncropped test from them, the reference's rule elsewhere.
   // Stumps in parallel would race on the accumulator; each worker takes whole rows
   // instead and walks every stump, with its own tables.
   const int workers = static_cast<int>(std::min<unsigned>(worker_count(), static_cast<unsigned>(std::max(1, row_end - row_begin))));
@@ -53,7 +59,7 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
     // Grid rows this worker reads in each image.
     const int rows1_lo = lo / cell, rows1_hi = (hi - 1) / cell;
     const int rows2_lo = std::max(0, lo + dy_min) / cell, rows2_hi = std::min(height - 1, hi - 1 + dy_max) / cell;
-    std::vector<float> sums1, sums2, row2(static_cast<std::size_t>(width));
+    std::vector<float> sums1, sums2;
     for (const StumpSpec& s : stumps) {
       const auto plane1 = planes.image1->plane(static_cast<int>(s.channel));
       const auto plane2 = planes.image2->plane(static_cast<int>(s.channel));
@@ -74,41 +80,6 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
       for (int y = lo; y < hi; ++y) {
         std::int32_t* out = acc.data() + static_cast<std::size_t>(y - row_begin) * per_row;
         const int p1y = y / cell;
-        if (stereo_like) {
-          // x2 = x - d0 - k: the candidates of a pixel read a reversed contiguous run of
-          // the second image's row, so the uncropped ones become a branch-free,
-          // vectorisable compare-select-add.
-          const bool row_inside = p1y >= y_lo && p1y <= y_hi;
-          for (int x2 = 0; x2 < width; ++x2)
-            row2[static_cast<std::size_t>(x2)] =
-                sums2[static_cast<std::size_t>(p1y) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(x2 / cell)];
-          const int x2_lo = std::max(0, x_lo * cell), x2_hi = std::min(width - 1, x_hi * cell + cell - 1);
-          for (int x = 0; x < width; ++x) {
-            std::int32_t* cell_totals = out + static_cast<std::size_t>(x) * n;
-            const int p1x = x / cell;
-            const bool inside1 = row_inside && p1x >= x_lo && p1x <= x_hi;
-            const int first = x - d0;  // x2 of candidate 0
-            int k_lo = inside1 ? std::max(0, first - x2_hi) : static_cast<int>(n);
-            int k_hi = inside1 ? std::min(static_cast<int>(n) - 1, first - x2_lo) : -1;
-            if (k_hi < k_lo) k_lo = static_cast<int>(n), k_hi = static_cast<int>(n) - 1;
-            for (int k = 0; k < static_cast<int>(n); ++k) {
-              if (k == k_lo) k = k_hi + 1;
-              if (k >= static_cast<int>(n)) break;
-              const int x2 = first - k;
-              if (x2 < 0 || x2 >= width) continue;
-              std::int32_t& t = cell_totals[k];
-              t = wrapping_add(t, exact(p1x, p1y, x2 / cell, p1y));
-            }
-            const float f1 = sums1[static_cast<std::size_t>(p1y) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(p1x)];
-            const float* f2 = row2.data() + first;  // f2[-k] is candidate k
-            const auto a = static_cast<std::uint32_t>(s.a), b = static_cast<std::uint32_t>(s.b);
-            for (int k = k_lo; k <= k_hi; ++k) {
-              const std::uint32_t fires = f1 - f2[-k] > threshold ? a : 0u;
-              cell_totals[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(cell_totals[k]) + b + fires);
-            }
-          }
-          continue;
-        }
         for (int x = 0; x < width; ++x) {
           const int p1x = x / cell;
           const bool inside1 = p1x >= x_lo && p1x <= x_hi && p1y >= y_lo && p1y <= y_hi;

@@ -2,6 +2,7 @@
 // reference against hand-computable cases.
 
 #include "host/cost_volume.hpp"
+#include "host/stumps_fast.hpp"
 #include "kernels_ref/stumps.hpp"
 #include "stack_fixtures.hpp"
 #include "test_support.hpp"
@@ -142,6 +143,34 @@ TEST(CostVolumeFastCpu, MatchesReferenceBitForBit) {
       SCOPED_TRACE(std::to_string(candidates.size()) + " candidates, band " + std::to_string(band));
       EXPECT_EQ(volume(a, b, stumps, candidates, band, nullptr, CpuEvaluation::fast),
                 volume(a, b, stumps, candidates, 7, nullptr, CpuEvaluation::reference));
+    }
+}
+
+// The stereo kernels of the fast CPU path called directly, both compiled variants, on
+// every representation: candidate ranges wider than one register pass (9 vectors) and
+// than the image, d_min < 0, blocks of stumps beyond one (40 per representation),
+// rectangles over every border, bands that start mid-image.
+TEST(CostVolumeFastCpu, StereoKernelsMatchReferenceOnWideRanges) {
+  const Pair pair = make_pair(53, 37, 3);
+  const RepresentationStack a(pair.left, pair.config, StackPath::cpu_reference);
+  const RepresentationStack b(pair.right, pair.config, StackPath::cpu_reference);
+  const StumpsByRepresentation stumps = random_stumps(a, 40, 9);
+  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{3, 3}, std::pair{-60, -50}})
+    for (int r = 0; r < kRepresentations; ++r) {
+      const auto rep = static_cast<Representation>(r);
+      const RepresentationPair planes{&a.host_integral(rep), &b.host_integral(rep),
+                                      rep == Representation::texton_mean ? 1 : a.cell()};
+      const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
+      const int row_begin = 3, row_end = 31;
+      const std::size_t size = static_cast<std::size_t>(row_end - row_begin) * 53u * candidates.size();
+      std::vector<std::int32_t> reference(size, 7), best(size, 7), baseline(size, 7);  // adds to what is there
+      const auto& list = stumps[static_cast<std::size_t>(r)];
+      accumulate_stumps_ref(planes, 53, 37, list, candidates, row_begin, row_end, reference);
+      accumulate_stumps_fast(planes, 53, 37, list, candidates, row_begin, row_end, best, FastCpuKernel::best);
+      accumulate_stumps_fast(planes, 53, 37, list, candidates, row_begin, row_end, baseline, FastCpuKernel::baseline);
+      SCOPED_TRACE(std::string(representation_name(rep)) + " d " + std::to_string(d_min) + ".." + std::to_string(d_max));
+      EXPECT_EQ(best, reference);
+      EXPECT_EQ(baseline, reference);
     }
 }
 

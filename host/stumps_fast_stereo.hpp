@@ -1,0 +1,30 @@
+#pragma once
+// The fast CPU evaluation for stereo candidates (candidate k is x2 = x - (d_min + k),
+// same row), bit-identical to kernels_ref/stumps.hpp:
+//  * per row and block of stumps, the box sums of each stump's rectangle (cropped to
+//    the rows both positions share, which for stereo are the same rows) at every pixel
+//    of both images are computed once, as floats, NaN where the rectangle is cropped
+//    by the left or right border;
+//  * a branch-free compare-select-add then runs over contiguous disparities, the
+//    accumulators of one pixel held in vector registers while a block of stumps
+//    streams past (NaN never passes the test);
+//  * the candidates a NaN masked are evaluated one by one with the reference's rule
+//    for cropped windows (stump.inc), from per-row column sums.
+// The hot loop is compiled for AVX2 and for the baseline ISA, chosen at run time.
+
+#include "kernels_ref/stumps.hpp"
+
+namespace matchboost {
+
+// Which compiled variant of the hot loop runs: the best the CPU supports, or the
+// baseline one (so tests can check both on an AVX2 machine).
+enum class FastCpuKernel { best, baseline };
+
+// Adds sum over `stumps` of h(x, x - d) for d in [d_min, d_min + candidates) to acc, laid
+// out as accumulate_stumps_ref lays it out; the caller has checked the inputs
+// (check_stump_inputs).
+void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, int height,
+                                   std::span<const StumpSpec> stumps, int d_min, int candidates, int row_begin,
+                                   int row_end, std::span<std::int32_t> acc, FastCpuKernel kernel);
+
+}  // namespace matchboost
