@@ -48,6 +48,8 @@ add_library(matchboost_core STATIC
   host/cost_volume.cpp
   host/stumps_fast.cpp
   host/stumps_fast_stereo.cpp
+  host/stump_groups.cpp
+  host/stumps_device_stereo.cpp
   host/classifier.cpp
   host/disparity.cpp
   host/matcher.cpp

@@ -1,6 +1,8 @@
 #include "host/cost_volume.hpp"
 
 #include "host/channel_chunks.hpp"
+#include "host/stump_groups.hpp"
+#include "host/stumps_device_stereo.hpp"
 #include "host/stumps_fast.hpp"
 #include "host/vk/buffer.hpp"
 #include "host/vk/command_stream.hpp"
@@ -15,13 +17,6 @@ namespace matchboost {
 
 namespace {
 
-// Mirrors `struct Stump` in stumps.comp (std430: eight 4-byte members).
-struct GpuStump {
-  std::int32_t x0, y0, x1, y1;
-  std::uint32_t channel;
-  float threshold;
-  std::int32_t a, b;
-};
 struct Push {
   std::int32_t width, height, grid_width, grid_height, cell;
   std::uint32_t stump_count, candidate_count;
@@ -89,31 +84,9 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
       std::max<std::size_t>(1, static_cast<std::size_t>(info.min_storage_buffer_offset_alignment) / sizeof(GpuStump));
   const std::size_t stumps_per_dispatch = ((budget == 0 ? std::size_t{1} << 20 : budget - 64) / 8) * 8;
 
-  // Stump groups: per representation, per device chunk of its channels.
-  struct Group {
-    int representation;
-    RepresentationStack::DeviceChunkView chunk1, chunk2;
-    std::size_t first, count;  // range in `uploaded`
-  };
-  std::vector<GpuStump> uploaded;
-  std::vector<Group> groups;
-  for (int r = 0; r < kRepresentations; ++r) {
-    const auto rep = static_cast<Representation>(r);
-    const auto chunks1 = image1.device_chunks(rep), chunks2 = image2.device_chunks(rep);
-    for (std::size_t k = 0; k < chunks1.size(); ++k) {
-      while (uploaded.size() % alignment_stumps != 0) uploaded.push_back({});
-      const std::size_t begin = uploaded.size();
-      for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
-        if (s.channel >= chunks1[k].first && s.channel < chunks1[k].first + chunks1[k].count)
-          uploaded.push_back({s.rect.x0, s.rect.y0, s.rect.x1, s.rect.y1, s.channel - chunks1[k].first, s.threshold, s.a, s.b});
-      for (std::size_t at = begin; at < uploaded.size(); at += stumps_per_dispatch)
-        groups.push_back({r, chunks1[k], chunks2[k], at, std::min(stumps_per_dispatch, uploaded.size() - at)});
-    }
-    for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
-      if (s.channel >= static_cast<std::uint32_t>(image1.shape(rep).channels))
-        throw std::out_of_range("stumps: channel " + std::to_string(s.channel) + " of " + representation_name(rep) +
-                                ", which has " + std::to_string(image1.shape(rep).channels));
-  }
+  const StumpUpload packed = group_stumps(image1, image2, stumps, alignment_stumps, stumps_per_dispatch);
+  const std::vector<GpuStump>& uploaded = packed.stumps;
+  const std::vector<StumpGroup>& groups = packed.groups;
 
   const vk::ComputePipeline pipeline(context, {"stumps", 5, sizeof(Push), {}});
   vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 4);
@@ -139,7 +112,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
       stream.copy(upload, stump_bytes, device_candidates, 0, candidate_bytes, "upload candidates");
     }
     stream.fill_zero(acc, 0, bytes);
-    for (const Group& g : groups) {
+    for (const StumpGroup& g : groups) {
       stream.barrier();
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
       const Push push{width, height, shape.grid_width(), shape.grid_height(), cell_of(image1, g.representation),
@@ -180,7 +153,12 @@ void compute_cost_volume(const RepresentationStack& image1, const Representation
     run_reference(image1, image2, stumps, candidates, consume, rows_per_band, cpu_evaluation, local);
   } else {
     if (!context) throw std::invalid_argument("cost volume: the device path needs a Vulkan context");
-    run_device(*context, image1, image2, stumps, candidates, consume, rows_per_band, binding_limit, local);
+    int d_min = 0;
+    if (is_stereo_range(candidates, d_min))
+      run_device_stereo(*context, image1, image2, stumps, d_min, static_cast<int>(candidates.size()), consume, rows_per_band,
+                        binding_limit, local);
+    else
+      run_device(*context, image1, image2, stumps, candidates, consume, rows_per_band, binding_limit, local);
   }
   if (stats) *stats = local;
 }

@@ -38,13 +38,9 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
     dy_min = std::min(dy_min, o.dy);
     dy_max = std::max(dy_max, o.dy);
   }
-  // Stereo: candidates (-d0, 0), (-d0 - 1, 0), ... — one disparity per step.
-  const int d0 = -candidates.front().dx;
-  bool stereo_like = true;
-  for (std::size_t c = 0; c < n; ++c)
-    stereo_like = stereo_like && candidates[c].dy == 0 && candidates[c].dx == -d0 - static_cast<int>(c);
-  if (stereo_like) {
-    accumulate_stumps_fast_stereo(planes, width, height, stumps, d0, static_cast<int>(n), row_begin, row_end, acc, kernel);
+  int d_min = 0;
+  if (is_stereo_range(candidates, d_min)) {
+    accumulate_stumps_fast_stereo(planes, width, height, stumps, d_min, static_cast<int>(n), row_begin, row_end, acc, kernel);
     return;
   }
   // Other candidate sets (flow, change): per stump, tables of box sums over the rows a

@@ -228,6 +228,15 @@ void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const 
 
 }  // namespace
 
+bool is_stereo_range(std::span<const CandidateOffset> candidates, int& d_min) {
+  if (candidates.empty()) return false;
+  const int first = -candidates.front().dx;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    if (candidates[c].dy != 0 || candidates[c].dx != -first - static_cast<int>(c)) return false;
+  d_min = first;
+  return true;
+}
+
 void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, int height,
                                    std::span<const StumpSpec> stumps, int d_min, int candidates, int row_begin,
                                    int row_end, std::span<std::int32_t> acc, FastCpuKernel kernel) {

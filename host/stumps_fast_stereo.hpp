@@ -16,6 +16,10 @@
 
 namespace matchboost {
 
+// Whether `candidates` are stereo candidates (-d, 0) for d = d_min, d_min + 1, ...; sets
+// d_min if so.
+bool is_stereo_range(std::span<const CandidateOffset> candidates, int& d_min);
+
 // Which compiled variant of the hot loop runs: the best the CPU supports, or the
 // baseline one (so tests can check both on an AVX2 machine).
 enum class FastCpuKernel { best, baseline };

@@ -2,6 +2,7 @@
 // reference against hand-computable cases.
 
 #include "host/cost_volume.hpp"
+#include "host/stumps_device_stereo.hpp"
 #include "host/stumps_fast.hpp"
 #include "kernels_ref/stumps.hpp"
 #include "stack_fixtures.hpp"
@@ -127,6 +128,33 @@ TEST_F(CostVolumeEquivalence, StereoFlowAndChangeBitForBit) {
     std::size_t differing = 0;
     for (std::size_t i = 0; i < device.size(); ++i) differing += device[i] != reference[i];
     EXPECT_EQ(differing, 0u);
+  }
+}
+
+// The two-pass stereo kernels on the device: disparity ranges wider than one
+// invocation's 16 and than the image, d_min < 0, odd sizes, every representation's
+// rectangles over every border, bands of 6 rows and blocks of at most 16 stumps so
+// that both passes run many times, against the reference on the same integral images.
+TEST_F(CostVolumeEquivalence, StereoTwoPassWideRangesBitForBit) {
+  const Pair pair = make_pair(53, 37, 3);
+  const RepresentationStack gpu1(pair.left, pair.config, StackPath::device, &vulkan());
+  const RepresentationStack gpu2(pair.right, pair.config, StackPath::device, &vulkan());
+  const RepresentationStack ref1 = RepresentationStack::from_integrals(gpu1), ref2 = RepresentationStack::from_integrals(gpu2);
+  const StumpsByRepresentation stumps = random_stumps(ref1, 40, 11);
+  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{-60, -50}}) {
+    SCOPED_TRACE("d " + std::to_string(d_min) + ".." + std::to_string(d_max));
+    const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
+    std::vector<std::int32_t> device(static_cast<std::size_t>(53 * 37) * candidates.size());
+    CostVolumeStats stats;
+    run_device_stereo(vulkan(), gpu1, gpu2, stumps, d_min, static_cast<int>(candidates.size()),
+                      [&](int row_begin, int, std::span<const std::int32_t> acc) {
+                        std::copy(acc.begin(), acc.end(),
+                                  device.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row_begin) * 53u *
+                                                                               candidates.size()));
+                      },
+                      6, 0, stats, 16);
+    EXPECT_GT(stats.dispatches, 2 * 5 * 7);  // several blocks per representation in each of 7 bands
+    EXPECT_EQ(device, volume(ref1, ref2, stumps, candidates, 0));
   }
 }
 

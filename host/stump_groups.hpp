@@ -1,0 +1,40 @@
+#pragma once
+// The stumps as the device kernels read them (shaders/stumps*.comp, stump_tables.comp):
+// packed per representation and per device chunk of its channels, in groups that start
+// at aligned binding offsets and stay within a size the caller picks (the driver's loop
+// budget).
+
+#include "host/cost_volume.hpp"
+#include "host/representation_stack.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace matchboost {
+
+// Mirrors `struct Stump` in the shaders (std430: eight 4-byte members).
+struct GpuStump {
+  std::int32_t x0, y0, x1, y1;
+  std::uint32_t channel;  // relative to the chunk's first channel
+  float threshold;
+  std::int32_t a, b;
+};
+
+struct StumpGroup {
+  int representation = 0;
+  RepresentationStack::DeviceChunkView chunk1, chunk2;
+  std::size_t first = 0, count = 0;  // range in StumpUpload::stumps
+};
+
+struct StumpUpload {
+  std::vector<GpuStump> stumps;
+  std::vector<StumpGroup> groups;
+};
+
+// Groups of at most `max_per_group` stumps (rounded down to a multiple of
+// `alignment_stumps`, at least one), each starting at a multiple of `alignment_stumps`. Throws std::out_of_range for a stump whose channel the
+// representation does not have.
+StumpUpload group_stumps(const RepresentationStack& image1, const RepresentationStack& image2,
+                         const StumpsByRepresentation& stumps, std::size_t alignment_stumps, std::size_t max_per_group);
+
+}  // namespace matchboost

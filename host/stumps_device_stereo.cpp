@@ -1,0 +1,148 @@
+#include "host/stumps_device_stereo.hpp"
+
+#include "host/channel_chunks.hpp"
+#include "host/stump_groups.hpp"
+#include "host/vk/buffer.hpp"
+#include "host/vk/command_stream.hpp"
+#include "host/vk/compute_pipeline.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace matchboost {
+
+namespace {
+
+constexpr std::uint32_t kPixels = 8, kCandidates = 16;  // specialization constants of stumps_stereo.comp
+constexpr std::uint32_t kTablesGroup = 64;              // local_size_x of stump_tables.comp
+constexpr std::uint32_t kStereoGroup = 8;               // local_size_x of stumps_stereo.comp
+constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
+
+// Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
+// per stump the larger branch (tables: PIXELS + PIXELS + CANDIDATES - 1 loads, then
+// PIXELS x CANDIDATES tests in PIXELS outer iterations), plus the stump loop itself;
+// once per invocation the zeroing and the write-back.
+constexpr std::uint32_t kIterationsPerStump = 1 + kPixels + (kPixels + kCandidates - 1) + kPixels + kPixels * kCandidates;
+constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
+
+struct TablesPush {
+  std::int32_t width, grid_width, grid_height, cell, row_begin, rows;
+};
+struct StereoPush {
+  std::int32_t width, grid_width, grid_height, cell;
+  std::uint32_t stump_count;
+  std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
+};
+
+std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint32_t limit, const char* what) {
+  const std::uint64_t groups = (items + per_group - 1) / per_group;
+  if (groups > limit)
+    throw std::runtime_error("cost volume: " + std::to_string(items) + " " + what + " exceed the device's workgroup limit");
+  return static_cast<std::uint32_t>(groups);
+}
+
+int cell_of(const RepresentationStack& s, int r) {
+  return static_cast<Representation>(r) == Representation::texton_mean ? 1 : s.cell();
+}
+
+}  // namespace
+
+void run_device_stereo(const vk::Context& context, const RepresentationStack& image1, const RepresentationStack& image2,
+                       const StumpsByRepresentation& stumps, int d_min, int candidates, const BandConsumer& consume,
+                       int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
+                       std::size_t max_stumps_per_dispatch) {
+  const vk::DeviceInfo& info = context.info();
+  const std::uint64_t limit = effective_binding_limit(info.largest_binding(), binding_limit);
+  const int width = image1.width(), height = image1.height();
+  const auto n = static_cast<std::uint32_t>(candidates);
+
+  const std::uint32_t budget = info.max_shader_loop_iterations;
+  std::size_t per_dispatch = 4096;
+  if (budget != 0) {
+    if (budget <= kIterationsOnce + kIterationsPerStump)
+      throw std::runtime_error("cost volume: the device's loop budget cannot run one stump of stumps_stereo.comp");
+    per_dispatch = (budget - kIterationsOnce) / kIterationsPerStump;
+  }
+  if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
+  const std::size_t alignment =
+      std::max<std::size_t>(1, static_cast<std::size_t>(info.min_storage_buffer_offset_alignment) / sizeof(GpuStump));
+  if (per_dispatch < alignment)
+    throw std::runtime_error("cost volume: the loop budget allows fewer stumps per dispatch than one aligned group");
+  const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);
+  std::size_t largest_group = 1;
+  for (const StumpGroup& g : packed.groups) largest_group = std::max(largest_group, g.count);
+
+  // Bands: the accumulator and the tables of the largest group must fit one binding.
+  const std::uint64_t acc_row_bytes = static_cast<std::uint64_t>(width) * n * sizeof(std::int32_t);
+  const std::uint64_t table_row_bytes = static_cast<std::uint64_t>(largest_group) * 2u * static_cast<std::uint64_t>(width) * sizeof(float);
+  if (acc_row_bytes > limit || table_row_bytes > limit)
+    throw std::runtime_error("cost volume: one row of the volume or of the stump tables exceeds the device's largest binding");
+  int band = static_cast<int>(std::min<std::uint64_t>({limit / acc_row_bytes, limit / table_row_bytes,
+                                                       info.max_workgroup_count[1], info.max_workgroup_count[2],
+                                                       static_cast<std::uint64_t>(height), kMaxBandRows}));
+  if (rows_per_band > 0) band = std::min(band, rows_per_band);
+  const std::uint32_t stereo_x = groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
+                                            info.max_workgroup_count[0], "pixel tiles per row");
+  const std::uint32_t stereo_y = groups_for(n, kCandidates, info.max_workgroup_count[1], "candidate tiles");
+  const std::uint32_t tables_x = groups_for(static_cast<std::uint64_t>(width), kTablesGroup, info.max_workgroup_count[0], "pixels per row");
+  if (largest_group > info.max_workgroup_count[2])
+    throw std::runtime_error("cost volume: a block of stumps exceeds the device's workgroup limit");
+
+  const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {}});
+  const vk::ComputePipeline stereo_pipeline(context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates}});
+  vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 4);
+  const std::size_t stump_bytes = std::max<std::size_t>(packed.stumps.size(), 1) * sizeof(GpuStump);
+  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
+  std::memcpy(upload.mapped(), packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
+  upload.flush(0, upload.size());
+  vk::Buffer device_stumps(context, stump_bytes, vk::MemoryUse::device);
+  const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
+  vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
+  vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
+  vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
+  std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
+
+  for (int row = 0; row < height; row += band) {
+    const int end = std::min(height, row + band), rows = end - row;
+    const std::size_t bytes = static_cast<std::size_t>(rows) * acc_row_bytes;
+    stream.begin();
+    if (row == 0) stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
+    stream.fill_zero(acc, 0, bytes);
+    for (const StumpGroup& g : packed.groups) {
+      const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
+      const int cell = cell_of(image1, g.representation);
+      std::uint32_t sum_b = 0;
+      for (std::size_t i = g.first; i < g.first + g.count; ++i) sum_b += static_cast<std::uint32_t>(packed.stumps[i].b);
+      const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)};
+      const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(rows) * 2u * static_cast<std::size_t>(width) * sizeof(float)};
+      stream.barrier();  // the previous group's second pass has read the tables
+      const TablesPush tables_push{width, shape.grid_width(), shape.grid_height(), cell, row, rows};
+      const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
+      stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
+                      {tables_x, static_cast<std::uint32_t>(rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
+      stream.barrier();
+      const StereoPush stereo_push{width, shape.grid_width(), shape.grid_height(), cell, static_cast<std::uint32_t>(g.count),
+                                   d_min, candidates, row, rows, static_cast<std::int32_t>(sum_b)};
+      const std::array<vk::BufferRange, 5> stereo_bindings{
+          {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {&acc, 0, bytes}}};
+      stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
+                      {stereo_x, stereo_y, static_cast<std::uint32_t>(rows)}, "stumps");
+      stats.dispatches += 2;
+    }
+    stream.barrier();
+    stream.copy(acc, 0, download, 0, bytes, "download");
+    stream.barrier();
+    stream.submit_and_wait();
+    for (const vk::KernelTime& t : stream.times())
+      if (t.label == "stumps" || t.label == "stump tables") stats.kernel_ms += t.ms;
+    download.invalidate(0, bytes);
+    std::memcpy(host.data(), download.mapped(), bytes);
+    consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));
+    ++stats.bands;
+  }
+}
+
+}  // namespace matchboost

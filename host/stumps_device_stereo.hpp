@@ -1,0 +1,22 @@
+#pragma once
+// Stereo cost volumes on the Vulkan device, two passes per block of stumps:
+// shaders/stump_tables.comp computes each stump's box sums at every pixel of a band of
+// rows of both images, then shaders/stumps_stereo.comp runs the compare-select-add with
+// the accumulators of 8 pixels x 16 disparities per invocation. Bit-identical to
+// kernels_ref/stumps.hpp. compute_cost_volume uses it for stereo candidate lists; flow
+// and change use the general kernel shaders/stumps.comp.
+
+#include "host/cost_volume.hpp"
+
+namespace matchboost {
+
+// Candidates x2 = x - d for d in [d_min, d_min + candidates). Bands as compute_cost_volume
+// describes them; work is split to the device's binding range, workgroup counts and
+// loop budget (DeviceInfo::max_shader_loop_iterations). `max_stumps_per_dispatch` > 0
+// lowers the split point (tests use it to force several dispatches).
+void run_device_stereo(const vk::Context& context, const RepresentationStack& image1, const RepresentationStack& image2,
+                       const StumpsByRepresentation& stumps, int d_min, int candidates, const BandConsumer& consume,
+                       int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
+                       std::size_t max_stumps_per_dispatch = 0);
+
+}  // namespace matchboost
