@@ -2,6 +2,8 @@
 // reference against hand-computable cases.
 
 #include "host/cost_volume.hpp"
+#include "host/stumps_device_stereo.hpp"
+#include "host/stumps_fast.hpp"
 #include "kernels_ref/stumps.hpp"
 #include "stack_fixtures.hpp"
 #include "test_support.hpp"
@@ -129,6 +131,33 @@ TEST_F(CostVolumeEquivalence, StereoFlowAndChangeBitForBit) {
   }
 }
 
+// The two-pass stereo kernels on the device: disparity ranges wider than one
+// invocation's 16 and than the image, d_min < 0, odd sizes, every representation's
+// rectangles over every border, bands of 6 rows and blocks of at most 16 stumps so
+// that both passes run many times, against the reference on the same integral images.
+TEST_F(CostVolumeEquivalence, StereoTwoPassWideRangesBitForBit) {
+  const Pair pair = make_pair(53, 37, 3);
+  const RepresentationStack gpu1(pair.left, pair.config, StackPath::device, &vulkan());
+  const RepresentationStack gpu2(pair.right, pair.config, StackPath::device, &vulkan());
+  const RepresentationStack ref1 = RepresentationStack::from_integrals(gpu1), ref2 = RepresentationStack::from_integrals(gpu2);
+  const StumpsByRepresentation stumps = random_stumps(ref1, 40, 11);
+  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{-60, -50}}) {
+    SCOPED_TRACE("d " + std::to_string(d_min) + ".." + std::to_string(d_max));
+    const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
+    std::vector<std::int32_t> device(static_cast<std::size_t>(53 * 37) * candidates.size());
+    CostVolumeStats stats;
+    run_device_stereo(vulkan(), gpu1, gpu2, stumps, d_min, static_cast<int>(candidates.size()),
+                      [&](int row_begin, int, std::span<const std::int32_t> acc) {
+                        std::copy(acc.begin(), acc.end(),
+                                  device.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row_begin) * 53u *
+                                                                               candidates.size()));
+                      },
+                      6, 0, stats, 16);
+    EXPECT_GT(stats.dispatches, 2 * 5 * 7);  // several blocks per representation in each of 7 bands
+    EXPECT_EQ(device, volume(ref1, ref2, stumps, candidates, 0));
+  }
+}
+
 // The fast CPU path: the same volume as the reference, bit for bit, in every mode and
 // with bands of several sizes (its tables cover only the rows a band reads).
 TEST(CostVolumeFastCpu, MatchesReferenceBitForBit) {
@@ -142,6 +171,34 @@ TEST(CostVolumeFastCpu, MatchesReferenceBitForBit) {
       SCOPED_TRACE(std::to_string(candidates.size()) + " candidates, band " + std::to_string(band));
       EXPECT_EQ(volume(a, b, stumps, candidates, band, nullptr, CpuEvaluation::fast),
                 volume(a, b, stumps, candidates, 7, nullptr, CpuEvaluation::reference));
+    }
+}
+
+// The stereo kernels of the fast CPU path called directly, both compiled variants, on
+// every representation: candidate ranges wider than one register pass (9 vectors) and
+// than the image, d_min < 0, blocks of stumps beyond one (40 per representation),
+// rectangles over every border, bands that start mid-image.
+TEST(CostVolumeFastCpu, StereoKernelsMatchReferenceOnWideRanges) {
+  const Pair pair = make_pair(53, 37, 3);
+  const RepresentationStack a(pair.left, pair.config, StackPath::cpu_reference);
+  const RepresentationStack b(pair.right, pair.config, StackPath::cpu_reference);
+  const StumpsByRepresentation stumps = random_stumps(a, 40, 9);
+  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{3, 3}, std::pair{-60, -50}})
+    for (int r = 0; r < kRepresentations; ++r) {
+      const auto rep = static_cast<Representation>(r);
+      const RepresentationPair planes{&a.host_integral(rep), &b.host_integral(rep),
+                                      rep == Representation::texton_mean ? 1 : a.cell()};
+      const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
+      const int row_begin = 3, row_end = 31;
+      const std::size_t size = static_cast<std::size_t>(row_end - row_begin) * 53u * candidates.size();
+      std::vector<std::int32_t> reference(size, 7), best(size, 7), baseline(size, 7);  // adds to what is there
+      const auto& list = stumps[static_cast<std::size_t>(r)];
+      accumulate_stumps_ref(planes, 53, 37, list, candidates, row_begin, row_end, reference);
+      accumulate_stumps_fast(planes, 53, 37, list, candidates, row_begin, row_end, best, FastCpuKernel::best);
+      accumulate_stumps_fast(planes, 53, 37, list, candidates, row_begin, row_end, baseline, FastCpuKernel::baseline);
+      SCOPED_TRACE(std::string(representation_name(rep)) + " d " + std::to_string(d_min) + ".." + std::to_string(d_max));
+      EXPECT_EQ(best, reference);
+      EXPECT_EQ(baseline, reference);
     }
 }
 
