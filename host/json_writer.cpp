@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace matchboost {
 
@@ -37,15 +38,26 @@ JsonObject& JsonObject::add(std::string_view k, std::string_view value) {
   return *this;
 }
 
+namespace {
+
+std::string number_text(double value, int digits) {
+  if (!std::isfinite(value)) return "null";  // JSON has no NaN or infinity
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+  return buf;
+}
+
+}  // namespace
+
 JsonObject& JsonObject::add(std::string_view k, double value) {
   key(k);
-  if (!std::isfinite(value)) {
-    body_ += "null";  // JSON has no NaN or infinity
-  } else {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", value);
-    body_ += buf;
-  }
+  body_ += number_text(value, 6);
+  return *this;
+}
+
+JsonObject& JsonObject::add_exact(std::string_view k, double value) {
+  key(k);
+  body_ += number_text(value, 17);
   return *this;
 }
 

@@ -10,7 +10,10 @@ class JsonObject {
  public:
   JsonObject& add(std::string_view key, std::string_view value);
   JsonObject& add(std::string_view key, const char* value) { return add(key, std::string_view(value)); }
-  JsonObject& add(std::string_view key, double value);
+  JsonObject& add(std::string_view key, double value);  // 6 significant digits: for reports
+  // 17 significant digits, so that the text tells apart any two different doubles: for
+  // settings compared as text (a batch's completion records).
+  JsonObject& add_exact(std::string_view key, double value);
   JsonObject& add(std::string_view key, long long value);
   JsonObject& add(std::string_view key, int value) { return add(key, static_cast<long long>(value)); }
   JsonObject& add(std::string_view key, bool value);

@@ -41,6 +41,10 @@ matchboost_cli_test(stereo_crf_both 2 "--crf and --no-crf exclude each other" st
 matchboost_cli_test(bench_crf_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"reference\""
   bench --json --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)
 matchboost_cli_test(batch_help 0 "--manifest FILE.*--shard K/N.*--devices LIST" batch --help)
-matchboost_cli_test(batch_needs_manifest 2 "batch: --manifest FILE is required" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_needs_manifest 2 "batch: give one of --manifest FILE and --dataset DIR" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_manifest_and_dataset 2 "batch: give one of --manifest FILE and --dataset DIR"
+  batch --manifest m --dataset d --mode stereo --model m --out o)
+matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo" batch --dataset d --mode flow --model m --out o --crf)
+matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
 matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)

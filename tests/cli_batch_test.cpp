@@ -216,6 +216,56 @@ TEST_F(BatchCommand, TwoDeviceWorkersWriteWhatOneWrites) {
   EXPECT_EQ(output_files(file("two")).size(), 3u * 5u);  // four outputs and done.json per pair
 }
 
+// --dataset: the pairs of a Middlebury-2006-style folder (ThirdSize/<scene>/view1.png,
+// view5.png, disp1.png) at --scale 0.5 with the CRF, named after the scenes; each pair's
+// folder holds what `matchboost stereo` writes for it, and a changed CRF setting redoes it.
+TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
+  for (int i = 0; i < 3; ++i) {
+    const fs::path scene = folder() / "data" / "ThirdSize" / ("Scene" + std::to_string(i));
+    fs::create_directories(scene);
+    const std::string n = std::to_string(i);
+    fs::copy_file(file("l" + n + ".png"), scene / "view1.png");
+    fs::copy_file(file("r" + n + ".png"), scene / "view5.png");
+    cv::imwrite((scene / "disp1.png").string(), cv::Mat(kHeight, kWidth, CV_8UC1, cv::Scalar(6)));
+  }
+  std::ofstream(folder() / "data" / "ThirdSize" / "Scene2" / "view5.png") << "not an image";
+  const std::string options = " --mode stereo --model " + file("model.mbm") +
+                              " --fast-cpu --max-disparity 3 --scale 0.5 --crf --crf-iterations 1";
+  const std::string batch_dataset = std::string(MATCHBOOST_BINARY) + " batch --dataset " + file("data") + options;
+  std::string log;
+  EXPECT_EQ(exit_code(shell(batch_dataset + " --out " + file("ds"), &log)), 1) << log;  // Scene2 failed
+  EXPECT_NE(log.find("pair 3 (ThirdSize_Scene2): failed: "), std::string::npos) << log;
+  EXPECT_NE(log.find("not a readable image"), std::string::npos) << log;
+  const std::string record = read_text(file("ds/ThirdSize_Scene0/done.json"));
+  EXPECT_NE(record.find("\"scale\":0.5"), std::string::npos) << record;
+  EXPECT_NE(record.find("\"crf\":{\"sigma_app\":10,\"sigma_loc\":10,\"sigma_pln\":1,\"weight\":2,\"iterations\":1"),
+            std::string::npos)
+      << record;
+  EXPECT_NE(record.find("disparity_crf.pfm"), std::string::npos) << record;
+
+  // The single-pair command on the same pair writes the same bytes (the sidecar names the
+  // same image paths and scale).
+  const fs::path scene0 = folder() / "data" / "ThirdSize" / "Scene0";
+  ASSERT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " stereo " + (scene0 / "view1.png").string() + " " +
+                                (scene0 / "view5.png").string() + options.substr(options.find(" --model")) +
+                                " --out " + file("single"),
+                            &log)),
+            0)
+      << log;
+  std::map<std::string, std::string> batch_pair = output_files(file("ds/ThirdSize_Scene0"));
+  batch_pair.erase("done.json");
+  EXPECT_EQ(batch_pair.size(), 9u);  // the six stereo outputs and the CRF's three
+  EXPECT_TRUE(batch_pair == output_files(file("single")));
+  EXPECT_NE(read_text(file("single/cost.json")).find("\"shape\":[14,21,4]"), std::string::npos);  // 41x27 halved
+
+  // Rerun: the finished pairs are skipped; another CRF weight redoes them.
+  EXPECT_EQ(exit_code(shell(batch_dataset + " --out " + file("ds"), &log)), 1) << log;
+  EXPECT_NE(log.find("0 done, 2 skipped, 1 failed"), std::string::npos) << log;
+  EXPECT_EQ(exit_code(shell(batch_dataset + " --crf-weight 3 --out " + file("ds"), &log)), 1) << log;
+  EXPECT_NE(log.find("2 done, 0 skipped, 1 failed"), std::string::npos) << log;
+  EXPECT_NE(read_text(file("ds/ThirdSize_Scene0/done.json")).find("\"weight\":3"), std::string::npos);
+}
+
 TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {
   const std::string verify = std::string(MATCHBOOST_BINARY) + " verify --validation --size 32x24 --words 8 --stumps 50";
   std::string log;

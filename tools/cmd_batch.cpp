@@ -3,13 +3,16 @@
 // (host/batch/batch_run.hpp).
 
 #include "host/batch/batch_run.hpp"
+#include "host/batch/dataset_pairs.hpp"
 #include "tools/commands.hpp"
+#include "tools/crf_options.hpp"
 #include "tools/matching.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -53,7 +56,8 @@ int kill_after_pairs_hook() {
 int run_batch(std::span<char* const> args) {
   cli::ArgParser parser(
       "batch",
-      "Cost volumes and their derived outputs for every pair of a manifest, as `matchboost stereo|flow|\n"
+      "Cost volumes and their derived outputs for every pair of a manifest or a dataset folder, as\n"
+      "`matchboost stereo|flow|"
       "change` writes them, into <out>/<name>/. One model load and device set-up per worker; the next\n"
       "pairs are decoded and their features built on CPU threads while the current one is evaluated.\n"
       "Every file is written to a temporary file and renamed into place; a finished pair is recorded\n"
@@ -63,7 +67,9 @@ int run_batch(std::span<char* const> args) {
       "differ, a range wider than the image) is reported with its manifest line and the batch goes on.\n"
       "Log: JSON lines, one per pair, in <out>/batch-logs/shard-K-of-N.jsonl (appended).\n\n"
       "Manifest: one pair per line, FIRST SECOND [NAME], paths relative to the manifest's folder,\n"
-      "# comments; NAME defaults to the first path without extension, '/' -> '_'.\n\n"
+      "# comments; NAME defaults to the first path without extension, '/' -> '_'.\n"
+      "Dataset (--dataset DIR instead): every pair of the mode's task in any layout `matchboost eval`\n"
+      "reads, by name; failures name the pair's position in that order.\n\n"
       "Shards: --shard K/N takes every N-th pair from K; without it, Slurm job arrays\n"
       "(SLURM_ARRAY_TASK_ID, _COUNT, _MIN, _STEP) or Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX\n"
       "with --shard-count) give it; else 0/1.\n\n"
@@ -72,11 +78,14 @@ int run_batch(std::span<char* const> args) {
       "unwritable output folder, a full disk); 2 bad options.\n\n"
       "Test hook: MATCHBOOST_TEST_KILL_AFTER_PAIRS=N makes the process SIGKILL itself after N pairs\n"
       "are recorded done.");
-  parser.option("manifest", "FILE", "", "the pairs (required; format above)");
+  parser.option("manifest", "FILE", "", "the pairs (format above; this or --dataset is required)");
+  parser.option("dataset", "DIR", "", "the pairs of a dataset folder (any layout of `matchboost eval`) instead of a manifest");
   parser.option("mode", "stereo|flow|change", "", "what to compute (required)");
   add_model_and_output_options(parser);
   add_stereo_range_options(parser);
   add_flow_range_options(parser);
+  add_scale_option(parser);
+  add_crf_options(parser);
   parser.option("shard", "K/N", "", "take every N-th pair starting at K (0 <= K < N)");
   parser.option("shard-count", "N", "", "number of shards of a Kubernetes Indexed Job (its spec.completions)");
   cli::add_device_option(parser);
@@ -88,11 +97,22 @@ int run_batch(std::span<char* const> args) {
   if (!parser.parse(args, std::cout)) return 0;
 
   batch::BatchOptions options;
-  const std::string manifest = required_option(parser, "batch", "manifest", "FILE");
+  if (parser.is_set("manifest") == parser.is_set("dataset"))
+    throw cli::UsageError("batch: give one of --manifest FILE and --dataset DIR");
+  const std::string manifest = parser.get("manifest"), dataset = parser.get("dataset");
+  if ((parser.is_set("manifest") && manifest.empty()) || (parser.is_set("dataset") && dataset.empty()))
+    throw cli::UsageError("batch: --manifest and --dataset need a path");
   options.spec = spec_from_options(parser, required_option(parser, "batch", "mode", "stereo|flow|change"));
   options.model_path = required_option(parser, "batch", "model", "FILE");
   options.out_dir = required_option(parser, "batch", "out", "DIR");
   options.output = output_settings_from_options(parser, "batch");
+  const CrfParams crf = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
+  if (crf_enabled(parser)) {
+    if (options.spec.mode != "stereo") throw cli::UsageError("batch: --crf is for --mode stereo");
+    options.output.crf = crf;
+  }
+  options.scale = parser.get_double("scale");
+  if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
   options.path = evaluation_path_from_options(parser, "batch");
   options.devices = device_list(parser);
   if (options.path != EvaluationPath::vulkan && parser.is_set("devices"))
@@ -116,10 +136,15 @@ int run_batch(std::span<char* const> args) {
   }
 
   try {
-    options.pairs = batch::read_manifest(manifest);
+    if (dataset.empty()) {
+      options.pairs = batch::read_manifest(manifest);
+    } else {
+      options.pairs = batch::dataset_pairs(dataset, *datasets::task_named(options.spec.mode));
+      options.position_label = "pair";
+    }
     std::printf("batch: shard %s (%s) of %zu pairs from %s, mode %s, %s path\n", options.shard.label().c_str(),
-                options.shard.source.c_str(), options.pairs.size(), manifest.c_str(), options.spec.mode.c_str(),
-                evaluation_path_name(options.path));
+                options.shard.source.c_str(), options.pairs.size(), dataset.empty() ? manifest.c_str() : dataset.c_str(),
+                options.spec.mode.c_str(), evaluation_path_name(options.path));
     std::fflush(stdout);
     const batch::BatchTotals totals = batch::run_batch(options);
     return std::min(totals.failed, kMostCountedFailures);

@@ -42,9 +42,7 @@ struct EvalSettings {
 };
 
 datasets::Task parse_task(const std::string& mode) {
-  if (mode == "stereo") return datasets::Task::stereo;
-  if (mode == "flow") return datasets::Task::flow;
-  if (mode == "change") return datasets::Task::change;
+  if (const std::optional<datasets::Task> task = datasets::task_named(mode)) return *task;
   throw cli::UsageError("eval: --mode is stereo, flow or change, got '" + mode + "'");
 }
 

@@ -1,6 +1,7 @@
 #include "host/batch/batch_run.hpp"
 
 #include "host/batch/completion.hpp"
+#include "host/datasets/scaling.hpp"
 #include "host/io/image_input.hpp"
 #include "host/json_writer.hpp"
 #include "host/model/model.hpp"
@@ -167,15 +168,19 @@ class BatchRun {
     }
     try {
       start = std::chrono::steady_clock::now();
-      const cv::Mat first = io::read_colour(job.pair->first_path), second = io::read_colour(job.pair->second_path);
-      r.read_ms = ms_since(start);
-      r.width = first.cols;
-      r.height = first.rows;
+      cv::Mat first = io::read_colour(job.pair->first_path), second = io::read_colour(job.pair->second_path);
       if (first.size() != second.size())
         throw std::runtime_error("the images differ in size: " + job.pair->first_path + " is " +
                                  std::to_string(first.cols) + "x" + std::to_string(first.rows) + ", " +
                                  job.pair->second_path + " is " + std::to_string(second.cols) + "x" +
                                  std::to_string(second.rows));
+      if (const cv::Size size = datasets::scaled_size(first.size(), options_.scale); size != first.size()) {
+        first = datasets::resize_image(first, size);
+        second = datasets::resize_image(second, size);
+      }
+      r.read_ms = ms_since(start);
+      r.width = first.cols;
+      r.height = first.rows;
       check_candidates_fit(options_.spec.candidates, first.cols, first.rows);
       job.prepared = matcher.prepare(first, second);
       job.first = first;
@@ -221,7 +226,8 @@ class BatchRun {
       throw std::runtime_error(folder + ": cannot create the pair's output folder: " + error.message());
     clear_pair_folder(folder, every_output_name());
     write_match_outputs(folder, options_.spec, options_.output,
-                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path()},
+                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
+                         options_.scale},
                         job.first, cost);
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }
@@ -255,6 +261,27 @@ void create_folder(const std::string& folder, const char* what) {
 
 }  // namespace
 
+namespace {
+
+// Every parameter of the CRF, so that changing any one redoes the pair.
+std::string crf_settings_json(const std::optional<CrfParams>& crf) {
+  if (!crf) return "false";
+  return JsonObject()
+      .add_exact("sigma_app", crf->sigma_app)
+      .add_exact("sigma_loc", crf->sigma_loc)
+      .add_exact("sigma_pln", crf->sigma_pln)
+      .add_exact("weight", crf->weight)
+      .add("iterations", crf->iterations)
+      .add_exact("convergence", crf->convergence)
+      .add("planarity", crf->planarity)
+      .add("ransac_samples", crf->ransac_samples)
+      .add("ransac_hypotheses", crf->ransac_hypotheses)
+      .add("seed", static_cast<long long>(crf->seed))
+      .str();
+}
+
+}  // namespace
+
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
   return JsonObject()
       .add("mode", options.spec.mode)
@@ -266,12 +293,16 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add("dtype", dtype_name(options.output.dtype))
       .add("volume", options.output.write_volume)
       .add("path", evaluation_path_name(options.path))
+      .add_exact("scale", options.scale)
+      .add_raw("crf", crf_settings_json(options.output.crf))
       .str();
 }
 
 BatchTotals run_batch(const BatchOptions& options) {
   if (options.devices.empty()) throw std::invalid_argument("batch: no devices");
   if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
+  if (options.output.crf && options.spec.mode != "stereo") throw std::invalid_argument("batch: the CRF is for stereo");
+  datasets::scaled_size(cv::Size(1, 1), options.scale);  // std::invalid_argument unless finite and positive
   for (const ManifestPair& pair : options.pairs)
     if (pair.name == kLogFolderName)
       throw std::runtime_error("manifest line " + std::to_string(pair.line) + ": the name '" + pair.name +
@@ -302,7 +333,7 @@ BatchTotals run_batch(const BatchOptions& options) {
                 .string();
   create_folder(fs::path(log_path).parent_path().string(), "log folder");
   RunLog log(log_path);
-  BatchReporter reporter(log, static_cast<int>(mine.size()), options.terminal);
+  BatchReporter reporter(log, static_cast<int>(mine.size()), options.terminal, options.position_label);
 
   std::string devices = "[";
   for (const std::unique_ptr<Matcher>& m : matchers) {
@@ -317,6 +348,8 @@ BatchTotals run_batch(const BatchOptions& options) {
                      .add("manifest_pairs", static_cast<long long>(options.pairs.size()))
                      .add("pairs", static_cast<long long>(mine.size()))
                      .add("mode", options.spec.mode)
+                     .add("scale", options.scale)
+                     .add("crf", options.output.crf.has_value())
                      .add("path", evaluation_path_name(options.path))
                      .add("model", options.model_path)
                      .add("model_hash", model_hash)

@@ -28,10 +28,14 @@ namespace matchboost::batch {
 inline constexpr const char* kLogFolderName = "batch-logs";
 
 struct BatchOptions {
-  std::vector<ManifestPair> pairs;  // the whole manifest; the shard picks from it
+  std::vector<ManifestPair> pairs;  // the whole manifest (or dataset listing); the shard picks from it
+  // What ManifestPair::line counts, in failure messages: "line" of a manifest, "pair" of
+  // a dataset listing (dataset_pairs.hpp).
+  std::string position_label = "line";
   Shard shard;
   MatchSpec spec;
-  OutputSettings output;
+  OutputSettings output;     // with a CRF: stereo only
+  double scale = 1.0;        // both images resized by this before matching (datasets::scaled_size)
   std::string model_path;
   std::string out_dir;
   EvaluationPath path = EvaluationPath::vulkan;
@@ -46,7 +50,8 @@ struct BatchOptions {
   int kill_after_pairs = 0;
 };
 
-// The settings a pair's completion record holds (completion.hpp).
+// The settings a pair's completion record holds (completion.hpp): everything that
+// shapes its outputs' bytes, the scale and the CRF's parameters included.
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash);
 
 // Runs the shard; returns the totals. Throws std::runtime_error for what stops the batch

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace matchboost::batch {
 
@@ -60,8 +61,10 @@ void RunLog::append(const std::string& json_object) {
                              (n < 0 ? std::strerror(errno) : std::string("short write (disk full?)")));
 }
 
-BatchReporter::BatchReporter(RunLog& log, int pairs, bool terminal, std::FILE* out, std::FILE* errors)
-    : log_(log), pairs_(pairs), terminal_(terminal), out_(out), errors_(errors) {}
+BatchReporter::BatchReporter(RunLog& log, int pairs, bool terminal, std::string position_label, std::FILE* out,
+                             std::FILE* errors)
+    : log_(log), pairs_(pairs), terminal_(terminal), position_label_(std::move(position_label)), out_(out),
+      errors_(errors) {}
 
 void BatchReporter::start(const std::string& start_json) {
   const std::lock_guard lock(mutex_);
@@ -95,7 +98,8 @@ void BatchReporter::pair(const PairReport& r) {
   if (terminal_) std::fputs("\r\033[K", out_);
   if (r.result == PairResult::failed) {
     std::fflush(out_);
-    std::fprintf(errors_, "batch: line %d (%s): failed: %s\n", r.line, r.name.c_str(), r.reason.c_str());
+    std::fprintf(errors_, "batch: %s %d (%s): failed: %s\n", position_label_.c_str(), r.line, r.name.c_str(),
+                 r.reason.c_str());
     std::fflush(errors_);
   }
   if (terminal_) {

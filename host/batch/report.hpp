@@ -5,8 +5,8 @@
 // pair (stage timings, device, result, seconds since the start) between a "start" and an
 // "end" object.
 
-#include <cstdio>
 #include <chrono>
+#include <cstdio>
 #include <mutex>
 #include <string>
 
@@ -60,8 +60,11 @@ class RunLog {
 // Thread-safe: workers report pairs as they finish.
 class BatchReporter {
  public:
-  // `pairs`: the pairs this shard takes; `terminal`: draw a progress bar on `out`.
-  BatchReporter(RunLog& log, int pairs, bool terminal, std::FILE* out = stdout, std::FILE* errors = stderr);
+  // `pairs`: the pairs this shard takes; `terminal`: draw a progress bar on `out`;
+  // `position_label`: what PairReport::line counts ("line" of a manifest, "pair" of a
+  // dataset listing), as failures name it.
+  BatchReporter(RunLog& log, int pairs, bool terminal, std::string position_label = "line", std::FILE* out = stdout,
+                std::FILE* errors = stderr);
   void start(const std::string& start_json);
   void pair(const PairReport& report);
   // Writes the "end" object (with `end_json` members) and the summary line.
@@ -74,6 +77,7 @@ class BatchReporter {
   RunLog& log_;
   int pairs_;
   bool terminal_;
+  std::string position_label_;
   std::FILE* out_;
   std::FILE* errors_;
   BatchTotals totals_;

@@ -61,6 +61,12 @@ void check_read(const GroundTruthPair& pair, Task task, const PairEntry& entry) 
 
 }  // namespace
 
+std::optional<Task> task_named(std::string_view mode) {
+  for (const Task task : {Task::stereo, Task::flow, Task::change})
+    if (mode == task_name(task)) return task;
+  return std::nullopt;
+}
+
 std::vector<PairEntry> list_pairs(const std::string& root, Task task) {
   std::error_code error;
   if (!fs::is_directory(root, error)) throw std::runtime_error(root + ": no such folder");

@@ -4,12 +4,17 @@
 // the one form that training (host/training/) and evaluation (`matchboost eval`) read.
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace matchboost::datasets {
 
 enum class Task { stereo, flow, change };
+
+// The task a command's --mode names ("stereo", "flow", "change"); nullopt for any other.
+std::optional<Task> task_named(std::string_view mode);
 
 // One pair, decoded and scaled. Unknown ground truth is NaN (disparity, flow) or
 // kChangeUnknown (change); a mask that a layout does not provide is empty.
