@@ -92,6 +92,7 @@ add_executable(matchboost
   tools/bench_rows.cpp
   tools/bench_stages.cpp
   tools/bench_crf.cpp
+  tools/bench_endtoend.cpp
   tools/stage_checks.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp

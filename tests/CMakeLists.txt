@@ -29,6 +29,9 @@ matchboost_cli_test(devices 0 "0: .*maxStorageBufferRange" devices)
 # few channels and one repetition: the JSON line, with the device checked against the CPU.
 matchboost_cli_test(bench_json 0 "\"checked_against_reference\":true,\"stage\":\"integral\",\"variant\":\"pair grid 3 ch\",\"path\":\"vulkan\""
   bench --json --validation --stages integral --channels 2 --grid-channels 3 --repeat 1)
+# Every path end to end on a small crop, each checked against the reference.
+matchboost_cli_test(bench_endtoend_json 0 "\"stage\":\"endtoend\",\"variant\":\"4 d x 20 stumps\",\"path\":\"reference\".*\"candidates_per_s\":.*\"stump_evals_per_s\":.*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"wta_ms\""
+  bench --json --validation --stages endtoend --cv-crop 48x32 --cv-disparities 4 --cv-stumps 20 --words 8)
 matchboost_cli_test(bench_unknown_stage 2 "unknown stage 'warp'" bench --stages integral,warp)
 matchboost_cli_test(bench_missing_codebooks 1 "/nonexistent.mbcb" bench --stages features --codebooks /nonexistent.mbcb)
 matchboost_cli_test(codebooks_help 0 "--samples-per-image N.*default: 3000" codebooks --help)

@@ -18,6 +18,10 @@ struct BenchRow {
   long long pixels = 0;  // image pixels processed in `ms`
   double bytes = 0.0;    // bytes read and written, where meaningful (0: not reported)
   std::string extra_json;  // further "key":value pairs, comma-separated, or empty
+  // Where they apply (0: not reported): the (pixel, candidate) pairs scored and the stump
+  // evaluations made in `ms`, printed and written as rates per second.
+  double candidates = 0.0;
+  double stump_evaluations = 0.0;
 };
 
 // The row as one JSON object; `common` ("key":value pairs, e.g. the device and image

@@ -150,11 +150,9 @@ std::vector<BenchRow> bench_cost_volume(const vk::Context& context, const cv::Ma
     const std::string extra = "\"width\":" + std::to_string(left.cols) + ",\"height\":" + std::to_string(left.rows) +
                               ",\"candidates\":" + std::to_string(options.disparities) +
                               ",\"stumps\":" + std::to_string(options.stumps) + ",\"seconds\":" + std::to_string(ms * 1e-3) +
-                              ",\"candidates_per_s\":" + std::to_string(static_cast<double>(pixels) * options.disparities / (ms * 1e-3)) +
-                              ",\"stump_evals_per_s\":" + std::to_string(evaluations / (ms * 1e-3)) +
                               (ctx ? ",\"kernel_ms\":" + std::to_string(stats.kernel_ms) : std::string());
     rows.push_back({"costvolume", std::to_string(options.disparities) + " d x " + std::to_string(options.stumps) + " stumps",
-                    path, ms, pixels, 0.0, extra});
+                    path, ms, pixels, 0.0, extra, static_cast<double>(pixels) * options.disparities, evaluations});
     return first_row;
   };
   const RepresentationStack cpu1(left, config, StackPath::cpu_reference), cpu2(right, config, StackPath::cpu_reference);

@@ -62,3 +62,23 @@ struct CrfBenchOptions {
 std::vector<BenchRow> bench_crf(const cv::Mat& left, const cv::Mat& right, const CrfBenchOptions& options);
 
 }  // namespace matchboost::tools
+
+namespace matchboost::tools {
+
+struct EndToEndBenchOptions {
+  int disparities = 16;
+  int stumps = 100;
+  std::string device;  // as vk::ContextOptions::device
+  bool validation = false;
+};
+
+// A stereo pair end to end, as `matchboost stereo` computes it: the representation
+// stacks of both images, the cost volume over disparities 0 .. D-1 with a seeded random
+// model of `stumps` stumps, and the winner-take-all disparity, through a Matcher on each
+// path (reference, fast CPU, Vulkan). Rows give the total and, in their JSON, each
+// stage's ms. Throws unless the fast CPU volume equals the reference's bit for bit and
+// the Vulkan volume equals the reference evaluated on the device's own integral images.
+std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right, const StackConfig& config,
+                                       const EndToEndBenchOptions& options);
+
+}  // namespace matchboost::tools

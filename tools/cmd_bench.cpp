@@ -36,12 +36,16 @@ int run_bench(std::span<char* const> args) {
                         "            --cv-stumps stumps over --cv-disparities disparities (stump evaluations/s);\n"
                         "  crf       mean-field iterations of the stereo CRF on the --cv-crop with an absolute-\n"
                         "            difference volume of --crf-labels disparities, without and with planarity\n"
-                        "            (ms per iteration, pixel-labels/s; CPU reference only so far).\n"
+                        "            (ms per iteration, pixel-labels/s; CPU reference only so far);\n"
+                        "  endtoend  a stereo pair as `matchboost stereo` computes it, on the --cv-crop: both\n"
+                        "            representation stacks, the cost volume (--cv-disparities, --cv-stumps) and\n"
+                        "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths.\n"
                         "Every device result is checked against the reference. The shipped default pair is the\n"
                         "full-size Middlebury Aloe pair from Debian's opencv-doc.");
   parser.option("left", "PATH", kAloeLeft, "left image");
   parser.option("right", "PATH", kAloeRight, "right image");
-  parser.option("stages", "LIST", "integral,features,costvolume", "comma-separated stages to run");
+  parser.option("stages", "LIST", "integral,features,costvolume,endtoend",
+                "comma-separated stages to run (integral, features, costvolume, crf, endtoend)");
   parser.option("channels", "N", "17", "integral: full-resolution channels (the paper's 17 average features)");
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
@@ -49,9 +53,9 @@ int run_bench(std::span<char* const> args) {
   parser.option("codebooks", "FILE", kShippedCodebookFile, "features: vocabularies (see `matchboost codebooks`)");
   parser.option("words", "N", "16",
                 "features, costvolume: use each codebook's first N words; 0 = all (the paper's 512: slow on lavapipe)");
-  parser.option("cv-crop", "WxH", "450x375", "costvolume: top-left crop of the pair (0x0 = whole images)");
-  parser.option("cv-disparities", "D", "16", "costvolume: disparities 0 .. D-1");
-  parser.option("cv-stumps", "M", "100", "costvolume: stumps of the random model (the paper: 5000)");
+  parser.option("cv-crop", "WxH", "450x375", "costvolume, crf, endtoend: top-left crop of the pair (0x0 = whole images)");
+  parser.option("cv-disparities", "D", "16", "costvolume, endtoend: disparities 0 .. D-1");
+  parser.option("cv-stumps", "M", "100", "costvolume, endtoend: stumps of the random model (the paper: 5000)");
   parser.option("crf-labels", "L", "64", "crf: disparities (labels)");
   parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
   cli::add_device_option(parser);
@@ -66,7 +70,7 @@ int run_bench(std::span<char* const> args) {
   integral.repeat = parser.get_int("repeat");
   if (integral.channels < 1 || integral.grid_channels < 1 || integral.cell < 1 || integral.repeat < 1)
     throw cli::UsageError("bench: --channels, --grid-channels, --cell and --repeat must be positive");
-  bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false;
+  bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false, run_end_to_end = false;
   {
     std::string list = parser.get("stages") + ",";
     for (std::size_t at; (at = list.find(',')) != std::string::npos; list.erase(0, at + 1)) {
@@ -75,7 +79,9 @@ int run_bench(std::span<char* const> args) {
       else if (stage == "features") run_features = true;
       else if (stage == "costvolume") run_cost_volume = true;
       else if (stage == "crf") run_crf = true;
-      else if (!stage.empty()) throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf)");
+      else if (stage == "endtoend") run_end_to_end = true;
+      else if (!stage.empty())
+        throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend)");
     }
   }
 
@@ -83,7 +89,7 @@ int run_bench(std::span<char* const> args) {
   if (left.size() != right.size())
     throw std::runtime_error(parser.get("left") + " and " + parser.get("right") + " differ in size");
   const StackConfig config =
-      run_features || run_cost_volume ? vocabularies_cut_to(parser.get("codebooks"), parser.get_int("words"), "bench") : StackConfig{};
+      run_features || run_cost_volume || run_end_to_end ? vocabularies_cut_to(parser.get("codebooks"), parser.get_int("words"), "bench") : StackConfig{};
   CostVolumeBenchOptions cost_volume;
   cost_volume.disparities = parser.get_int("cv-disparities");
   cost_volume.stumps = parser.get_int("cv-stumps");
@@ -111,6 +117,12 @@ int run_bench(std::span<char* const> args) {
       rows.push_back(std::move(row));
   if (run_crf)
     for (BenchRow& row : bench_crf(left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
+  if (run_end_to_end) {
+    const EndToEndBenchOptions end_to_end{cost_volume.disparities, cost_volume.stumps, parser.get("device"),
+                                          parser.is_set("validation")};
+    for (BenchRow& row : bench_end_to_end(left(crop).clone(), right(crop).clone(), config, end_to_end))
+      rows.push_back(std::move(row));
+  }
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());
 
