@@ -10,10 +10,21 @@ endif()
 
 option(MATCHBOOST_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MATCHBOOST_WERROR "Treat compiler warnings as errors" ON)
+option(MATCHBOOST_FUZZ "Build the libFuzzer targets of the file readers (clang; see scripts/fuzz.sh)" OFF)
 
 set(MATCHBOOST_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion)
 if(MATCHBOOST_WERROR)
   list(APPEND MATCHBOOST_WARNINGS -Werror)
+endif()
+
+if(MATCHBOOST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MATCHBOOST_FUZZ needs clang for libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Everything instrumented for coverage and checked by the sanitizers; only the fuzz
+  # targets link libFuzzer's main (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Vulkan REQUIRED)
@@ -45,6 +56,7 @@ add_library(matchboost_core STATIC
   host/soft_assign.cpp
   host/bow_cells.cpp
   host/representation_stack.cpp
+  host/representation_names.cpp
   host/cost_volume.cpp
   host/stumps_fast.cpp
   host/classifier.cpp
@@ -115,4 +127,7 @@ target_compile_options(matchboost PRIVATE ${MATCHBOOST_WARNINGS})
 if(MATCHBOOST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MATCHBOOST_FUZZ)
+  add_subdirectory(fuzz)
 endif()

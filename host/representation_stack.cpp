@@ -109,17 +109,6 @@ StackConfig stack_config_from(std::vector<codebook::Codebook> codebooks) {
   return config;
 }
 
-const char* representation_name(Representation r) {
-  switch (r) {
-    case Representation::texton_words: return "texton_words";
-    case Representation::sift_words: return "sift_words";
-    case Representation::ltp_words: return "ltp_words";
-    case Representation::selfsim_words: return "selfsim_words";
-    case Representation::texton_mean: return "texton_mean";
-  }
-  return "unknown";
-}
-
 std::int32_t texton_fixed_point_scale(std::size_t pixels) {
   const double limit = 2147483648.0 / (static_cast<double>(pixels) * kTextonResponseBound);
   if (limit <= 1.0)

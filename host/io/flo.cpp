@@ -30,8 +30,9 @@ void write_flo(const std::string& path, const cv::Mat& flow) {
   write_file_atomically(path, bytes);
 }
 
-cv::Mat read_flo(const std::string& path) {
-  const std::string file = read_file(path);
+cv::Mat read_flo(const std::string& path) { return decode_flo(read_file(path), path); }
+
+cv::Mat decode_flo(std::string_view file, const std::string& path) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < 4 || load_f32_le(bytes) != kFloMagic)
     throw std::runtime_error(path + ": not a .flo file (wrong magic: expected float32 202021.25, \"PIEH\")");

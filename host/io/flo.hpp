@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <string_view>
 
 namespace matchboost::io {
 
@@ -23,5 +24,8 @@ void write_flo(const std::string& path, const cv::Mat& flow);
 // decide how to treat them. Throws std::runtime_error naming `path` for a wrong magic,
 // a non-positive size, or a file length that does not match the size.
 cv::Mat read_flo(const std::string& path);
+
+// read_flo on a file's bytes; errors name `source_name` where read_flo names the path.
+cv::Mat decode_flo(std::string_view bytes, const std::string& source_name);
 
 }  // namespace matchboost::io

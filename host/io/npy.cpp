@@ -260,8 +260,9 @@ void write_npy(const std::string& path, NpyDtype dtype, std::vector<std::size_t>
   writer.commit();
 }
 
-NpyArray read_npy(const std::string& path) {
-  const std::string file = read_file(path);
+NpyArray read_npy(const std::string& path) { return decode_npy(read_file(path), path); }
+
+NpyArray decode_npy(std::string_view file, const std::string& path) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(file.data());
   if (file.size() < kMagicBytes || std::memcmp(file.data(), kMagic, kMagicBytes) != 0)
     throw std::runtime_error(path + ": not an .npy file (wrong magic)");

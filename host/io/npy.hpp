@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace matchboost::io {
@@ -69,5 +70,8 @@ struct NpyArray {
 // (magic), unsupported version, dtype or Fortran order, malformed header, truncated or
 // over-long data.
 NpyArray read_npy(const std::string& path);
+
+// read_npy on a file's bytes; errors name `source_name` where read_npy names the path.
+NpyArray decode_npy(std::string_view bytes, const std::string& source_name);
 
 }  // namespace matchboost::io

@@ -93,8 +93,9 @@ void write_pfm(const std::string& path, const cv::Mat& image) {
   write_file_atomically(path, bytes);
 }
 
-cv::Mat read_pfm(const std::string& path) {
-  const std::string file = read_file(path);
+cv::Mat read_pfm(const std::string& path) { return decode_pfm(read_file(path), path); }
+
+cv::Mat decode_pfm(std::string_view file, const std::string& path) {
   const PfmHeader header(path, file);
   const std::size_t row_values = static_cast<std::size_t>(header.width) * static_cast<std::size_t>(header.channels);
   const std::size_t needed = row_values * static_cast<std::size_t>(header.height) * 4;

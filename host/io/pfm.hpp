@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <string_view>
 
 namespace matchboost::io {
 
@@ -24,5 +25,8 @@ void write_pfm(const std::string& path, const cv::Mat& image);
 // std::runtime_error naming `path` for a wrong magic, a malformed header, or data
 // shorter or longer than the header announces.
 cv::Mat read_pfm(const std::string& path);
+
+// read_pfm on a file's bytes; errors name `source_name` where read_pfm names the path.
+cv::Mat decode_pfm(std::string_view bytes, const std::string& source_name);
 
 }  // namespace matchboost::io
