@@ -29,6 +29,9 @@ matchboost_cli_test(devices 0 "0: .*maxStorageBufferRange" devices)
 # few channels and one repetition: the JSON line, with the device checked against the CPU.
 matchboost_cli_test(bench_json 0 "\"checked_against_reference\":true,\"stage\":\"integral\",\"variant\":\"pair grid 3 ch\",\"path\":\"vulkan\""
   bench --json --validation --stages integral --channels 2 --grid-channels 3 --repeat 1)
+# Every path end to end on a small crop, each checked against the reference.
+matchboost_cli_test(bench_endtoend_json 0 "\"stage\":\"endtoend\",\"variant\":\"4 d x 20 stumps\",\"path\":\"reference\".*\"candidates_per_s\":.*\"stump_evals_per_s\":.*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"wta_ms\""
+  bench --json --validation --stages endtoend --cv-crop 48x32 --cv-disparities 4 --cv-stumps 20 --words 8)
 matchboost_cli_test(bench_unknown_stage 2 "unknown stage 'warp'" bench --stages integral,warp)
 matchboost_cli_test(bench_missing_codebooks 1 "/nonexistent.mbcb" bench --stages features --codebooks /nonexistent.mbcb)
 matchboost_cli_test(codebooks_help 0 "--samples-per-image N.*default: 3000" codebooks --help)
@@ -41,7 +44,11 @@ matchboost_cli_test(stereo_crf_both 2 "--crf and --no-crf exclude each other" st
 matchboost_cli_test(bench_crf_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"reference\""
   bench --json --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)
 matchboost_cli_test(batch_help 0 "--manifest FILE.*--shard K/N.*--devices LIST" batch --help)
-matchboost_cli_test(batch_needs_manifest 2 "batch: --manifest FILE is required" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_needs_manifest 2 "batch: give one of --manifest FILE and --dataset DIR" batch --mode stereo --model m --out o)
+matchboost_cli_test(batch_manifest_and_dataset 2 "batch: give one of --manifest FILE and --dataset DIR"
+  batch --manifest m --dataset d --mode stereo --model m --out o)
+matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo" batch --dataset d --mode flow --model m --out o --crf)
+matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
 matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)
 # The device row of the same stage, checked against the reference, validation on.
