@@ -131,4 +131,13 @@ void add_device_option(ArgParser& parser) {
   parser.option("device", "N|NAME", "", "Vulkan device: index or name substring; none picks the first GPU, else lavapipe");
 }
 
+std::vector<std::string> split_commas(const std::string& list) {
+  std::vector<std::string> items;
+  std::size_t begin = 0;
+  for (std::size_t end; (end = list.find(',', begin)) != std::string::npos; begin = end + 1)
+    items.push_back(list.substr(begin, end - begin));
+  items.push_back(list.substr(begin));
+  return items;
+}
+
 }  // namespace matchboost::cli

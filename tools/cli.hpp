@@ -56,6 +56,10 @@ class ArgParser {
   std::vector<std::string> positionals_;
 };
 
+// The items of a comma-separated option value, empty ones included ("a,,b" -> a, "", b;
+// "" -> one empty item): each caller decides whether an empty item is an error.
+std::vector<std::string> split_commas(const std::string& list);
+
 // The `--device N|NAME` option every command that uses Vulkan takes.
 void add_device_option(ArgParser& parser);
 

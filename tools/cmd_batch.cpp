@@ -32,10 +32,9 @@ std::vector<std::string> device_list(const cli::ArgParser& parser) {
     throw cli::UsageError("batch: give --device or --devices, not both");
   if (!parser.is_set("devices")) return {parser.get("device")};
   std::vector<std::string> devices;
-  std::string list = parser.get("devices") + ",";
-  for (std::size_t at; (at = list.find(',')) != std::string::npos; list.erase(0, at + 1)) {
-    if (at == 0) throw cli::UsageError("batch: --devices has an empty entry in '" + parser.get("devices") + "'");
-    devices.push_back(list.substr(0, at));
+  for (std::string& device : cli::split_commas(parser.get("devices"))) {
+    if (device.empty()) throw cli::UsageError("batch: --devices has an empty entry in '" + parser.get("devices") + "'");
+    devices.push_back(std::move(device));
   }
   return devices;
 }

@@ -71,18 +71,14 @@ int run_bench(std::span<char* const> args) {
   if (integral.channels < 1 || integral.grid_channels < 1 || integral.cell < 1 || integral.repeat < 1)
     throw cli::UsageError("bench: --channels, --grid-channels, --cell and --repeat must be positive");
   bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false, run_end_to_end = false;
-  {
-    std::string list = parser.get("stages") + ",";
-    for (std::size_t at; (at = list.find(',')) != std::string::npos; list.erase(0, at + 1)) {
-      const std::string stage = list.substr(0, at);
-      if (stage == "integral") run_integral = true;
-      else if (stage == "features") run_features = true;
-      else if (stage == "costvolume") run_cost_volume = true;
-      else if (stage == "crf") run_crf = true;
-      else if (stage == "endtoend") run_end_to_end = true;
-      else if (!stage.empty())
-        throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend)");
-    }
+  for (const std::string& stage : cli::split_commas(parser.get("stages"))) {
+    if (stage == "integral") run_integral = true;
+    else if (stage == "features") run_features = true;
+    else if (stage == "costvolume") run_cost_volume = true;
+    else if (stage == "crf") run_crf = true;
+    else if (stage == "endtoend") run_end_to_end = true;
+    else if (!stage.empty())
+      throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend)");
   }
 
   const cv::Mat left = io::read_colour(parser.get("left")), right = io::read_colour(parser.get("right"));

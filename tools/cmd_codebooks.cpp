@@ -30,6 +30,7 @@ namespace fs = std::filesystem;
 std::vector<std::string> find_images(const std::vector<std::string>& roots, const std::string& pattern) {
   std::vector<std::string> images;
   for (const std::string& root : roots) {
+    if (root.empty()) continue;
     if (fs::is_regular_file(root)) {
       images.push_back(root);
     } else if (fs::is_directory(root)) {
@@ -47,18 +48,6 @@ std::vector<std::string> find_images(const std::vector<std::string>& roots, cons
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-// Splits comma-separated arguments ("a,b" -> {"a", "b"}).
-std::vector<std::string> split_list(const std::string& list) {
-  std::vector<std::string> items;
-  std::size_t begin = 0;
-  while (begin <= list.size()) {
-    const std::size_t end = std::min(list.find(',', begin), list.size());
-    if (end > begin) items.push_back(list.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return items;
 }
 
 }  // namespace
@@ -85,7 +74,7 @@ int run_codebooks(std::span<char* const> args) {
   if (words < kNearestWords || per_image < 1 || bandwidth_samples < 1 || parser.get_int("max-iterations") < 1)
     throw cli::UsageError("codebooks: --words must be at least 8 and the counts positive");
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<std::string> images = find_images(split_list(parser.get("images")), parser.get("match"));
+  const std::vector<std::string> images = find_images(cli::split_commas(parser.get("images")), parser.get("match"));
   std::printf("codebooks: %zu training images, %d samples per image and descriptor\n", images.size(), per_image);
 
   codebook::VocabularyParams params;

@@ -14,9 +14,9 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <optional>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 namespace matchboost::tools {
 
@@ -26,18 +26,8 @@ std::atomic<bool> g_stop_requested{false};
 extern "C" void request_stop(int) { g_stop_requested = true; }
 
 datasets::Task parse_task(const std::string& mode) {
-  if (mode == "stereo") return datasets::Task::stereo;
-  if (mode == "flow") return datasets::Task::flow;
-  if (mode == "change") return datasets::Task::change;
+  if (const std::optional<datasets::Task> task = datasets::task_named(mode)) return *task;
   throw cli::UsageError("train: --mode is stereo, flow or change, got '" + mode + "'");
-}
-
-std::vector<std::string> split_commas(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
 }
 
 // "12m05s" style durations for the progress line.
@@ -84,7 +74,8 @@ int run_train(std::span<char* const> args) {
 
   const std::string out = parser.get("out");
   if (out.empty()) throw cli::UsageError("train: --out MODEL is required");
-  const std::vector<std::string> folders = split_commas(parser.get("data"));
+  std::vector<std::string> folders = cli::split_commas(parser.get("data"));
+  std::erase(folders, std::string());
   if (folders.empty()) throw cli::UsageError("train: --data DIRS is required");
   const double scale = parser.get_double("scale");
   if (!(scale > 0.0)) throw cli::UsageError("train: --scale must be positive");

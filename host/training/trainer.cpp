@@ -1,6 +1,7 @@
 #include "host/training/trainer.hpp"
 
 #include "host/classifier.hpp"
+#include "host/json_writer.hpp"
 #include "host/training/checkpoint.hpp"
 #include "host/training/training_set.hpp"
 
@@ -20,16 +21,6 @@ const char* task_name(datasets::Task t) {
     case datasets::Task::change: return "change";
   }
   return "?";
-}
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  out += '"';
-  return out;
 }
 
 // What a checkpoint must agree with: the configuration, the codebooks and the pairs. Not
@@ -61,7 +52,7 @@ std::string config_json(const TrainConfig& c) {
   const BoostParams& b = c.boost;
   const model::RandomModelParams& r = c.rectangles;
   std::string j = "{\"trainer\":\"gentleboost\",\"task\":\"" + std::string(task_name(c.task)) + "\"";
-  j += ",\"data\":" + quoted(c.data);
+  j += ",\"data\":" + JsonObject::quote(c.data);
   j += ",\"seed\":" + std::to_string(b.seed);
   j += ",\"rounds\":" + std::to_string(b.rounds);
   j += ",\"dimensions_per_round\":" + std::to_string(b.dimensions_per_round);
