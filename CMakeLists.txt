@@ -54,6 +54,7 @@ add_library(matchboost_core STATIC
   host/integral.cpp
   host/box_sums.cpp
   host/soft_assign.cpp
+  host/soft_assign_fast.cpp
   host/bow_cells.cpp
   host/representation_stack.cpp
   host/representation_names.cpp

@@ -149,7 +149,7 @@ void compute_cost_volume(const RepresentationStack& image1, const Representation
                          std::uint64_t binding_limit, CostVolumeStats* stats, CpuEvaluation cpu_evaluation) {
   check_pair(image1, image2, candidates);
   CostVolumeStats local;
-  if (image1.path() == StackPath::cpu_reference) {
+  if (image1.path() != StackPath::device) {
     run_reference(image1, image2, stumps, candidates, consume, rows_per_band, cpu_evaluation, local);
   } else {
     if (!context) throw std::invalid_argument("cost volume: the device path needs a Vulkan context");

@@ -71,7 +71,9 @@ PreparedPair Matcher::prepare(const cv::Mat& first, const cv::Mat& second) const
                                 std::to_string(first.rows) + " and " + std::to_string(second.cols) + "x" +
                                 std::to_string(second.rows) + ")");
   const auto start = std::chrono::steady_clock::now();
-  const StackPath stack_path = options_.path == EvaluationPath::vulkan ? StackPath::device : StackPath::cpu_reference;
+  const StackPath stack_path = options_.path == EvaluationPath::vulkan     ? StackPath::device
+                               : options_.path == EvaluationPath::fast_cpu ? StackPath::cpu_fast
+                                                                           : StackPath::cpu_reference;
   PreparedPair pair{RepresentationStack(first, config_, stack_path, context_.get()),
                     RepresentationStack(second, config_, stack_path, context_.get()), 0.0};
   pair.features_ms = ms_since(start);

@@ -4,6 +4,7 @@
 #include "host/channel_chunks.hpp"
 #include "host/integral.hpp"
 #include "host/soft_assign.hpp"
+#include "host/soft_assign_fast.hpp"
 #include "host/vk/command_stream.hpp"
 #include "kernels_ref/bow_cells.hpp"
 #include "kernels_ref/soft_assign.hpp"
@@ -167,8 +168,10 @@ void RepresentationStack::build_cpu(const cv::Mat& bgr8, const StackConfig& conf
     const features::DescriptorImage descriptors =
         scaled_for(vocabulary, bag_descriptor(static_cast<Representation>(bag), bgr8, config.descriptors, texton));
     if (bag > 0) clock.lap(kBagDescriptorNames[static_cast<std::size_t>(bag)]);
+    const WordCentres centres = centres_of(vocabulary, bag, descriptors.dims);
     const SoftAssignment assignment =
-        soft_assign_ref(descriptors.data, descriptors.dims, centres_of(vocabulary, bag, descriptors.dims), {vocabulary.sigma});
+        path_ == StackPath::cpu_fast ? soft_assign_fast(descriptors.data, descriptors.dims, centres, {vocabulary.sigma})
+                                     : soft_assign_ref(descriptors.data, descriptors.dims, centres, {vocabulary.sigma});
     clock.lap("assign");
     const ChannelPlanes bins =
         bow_cell_histograms_ref(assignment, width_, height_, config.cell, 0, vocabulary.words);
@@ -278,7 +281,7 @@ void RepresentationStack::build_device(const cv::Mat& bgr8, const StackConfig& c
 }
 
 int RepresentationStack::chunk_count(Representation r) const {
-  return path_ == StackPath::cpu_reference ? 1 : static_cast<int>(device_[static_cast<std::size_t>(r)].size());
+  return path_ != StackPath::device ? 1 : static_cast<int>(device_[static_cast<std::size_t>(r)].size());
 }
 
 std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQuery> queries) {
@@ -312,7 +315,7 @@ std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQue
             local[i].channel < first + count)
           indices.push_back(i);
       if (indices.empty()) continue;
-      if (path_ == StackPath::cpu_reference) {
+      if (path_ != StackPath::device) {
         std::vector<BoxQuery> subset;
         for (std::size_t i : indices) subset.push_back(local[i]);
         const std::vector<BoxSumResult> sums = box_sums_ref(host_[r], subset);
@@ -328,7 +331,7 @@ std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQue
 }
 
 const IntegralPlanes& RepresentationStack::host_integral(Representation r) const {
-  if (path_ != StackPath::cpu_reference) throw std::logic_error("host_integral: the stack lives on the device");
+  if (path_ == StackPath::device) throw std::logic_error("host_integral: the stack lives on the device");
   return host_[static_cast<std::size_t>(r)];
 }
 
@@ -341,7 +344,7 @@ std::vector<RepresentationStack::DeviceChunkView> RepresentationStack::device_ch
 
 IntegralPlanes RepresentationStack::integral(Representation r) const {
   const auto i = static_cast<std::size_t>(r);
-  if (path_ == StackPath::cpu_reference) return host_[i];
+  if (path_ != StackPath::device) return host_[i];
   IntegralPlanes out{shapes_[i], std::vector<std::uint32_t>(shapes_[i].total_size())};
   vk::CommandStream stream(*context_, 1);
   for (const DeviceChunk& chunk : device_[i]) {

@@ -88,7 +88,9 @@ struct StageTime {
   double ms = 0.0;
 };
 
-enum class StackPath { cpu_reference, device };
+// Where a stack is computed and kept: on the host by the reference kernels, on the host
+// by the fast CPU kernels (bit-identical: host/soft_assign_fast.hpp), or on the device.
+enum class StackPath { cpu_reference, cpu_fast, device };
 
 // Intermediate results a caller may ask to keep (tests check the stack against brute
 // force from them; training can reuse them): the soft assignment of each bag of words

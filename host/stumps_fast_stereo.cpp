@@ -243,7 +243,7 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
   const IntegralShape& shape = planes.image1->shape;
   const int gw = shape.grid_width(), gh = shape.grid_height(), cell = planes.cell;
   const int n = candidates, padded = (n + kLanes - 1) / kLanes * kLanes;
-  const bool avx2 = kernel == FastCpuKernel::best && __builtin_cpu_supports("avx2");
+  const bool avx2 = use_avx2(kernel);
   std::uint32_t sum_b = 0;  // every candidate inside the image gets every stump's b
   for (const StumpSpec& s : stumps) sum_b += static_cast<std::uint32_t>(s.b);
 

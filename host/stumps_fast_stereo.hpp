@@ -12,6 +12,7 @@
 //    for cropped windows (stump.inc), from per-row column sums.
 // The hot loop is compiled for AVX2 and for the baseline ISA, chosen at run time.
 
+#include "host/cpu_dispatch.hpp"
 #include "kernels_ref/stumps.hpp"
 
 namespace matchboost {
@@ -19,10 +20,6 @@ namespace matchboost {
 // Whether `candidates` are stereo candidates (-d, 0) for d = d_min, d_min + 1, ...; sets
 // d_min if so.
 bool is_stereo_range(std::span<const CandidateOffset> candidates, int& d_min);
-
-// Which compiled variant of the hot loop runs: the best the CPU supports, or the
-// baseline one (so tests can check both on an AVX2 machine).
-enum class FastCpuKernel { best, baseline };
 
 // Adds sum over `stumps` of h(x, x - d) for d in [d_min, d_min + candidates) to acc, laid
 // out as accumulate_stumps_ref lays it out; the caller has checked the inputs

@@ -35,22 +35,29 @@ namespace {
 
 // The kNearestWords nearest words of one descriptor, ascending by d² (ties: lower index).
 void nearest_words(const float* x, int dims, const WordCentres& codebook, std::uint32_t* words, float* d2) {
-  std::fill(d2, d2 + kNearestWords, INFINITY);
-  std::fill(words, words + kNearestWords, 0u);
-  for (int w = 0; w < codebook.words; ++w) {
-    const float d = squared_distance(x, codebook.centres.data() + static_cast<std::size_t>(w) * static_cast<std::size_t>(dims), dims);
-    if (!(d < d2[kNearestWords - 1])) continue;
-    int j = kNearestWords - 1;
-    for (; j > 0 && d < d2[j - 1]; --j) {
-      d2[j] = d2[j - 1];
-      words[j] = words[j - 1];
-    }
-    d2[j] = d;
-    words[j] = static_cast<std::uint32_t>(w);
-  }
+  start_nearest(words, d2);
+  for (int w = 0; w < codebook.words; ++w)
+    offer_word(squared_distance(x, codebook.centres.data() + static_cast<std::size_t>(w) * static_cast<std::size_t>(dims), dims),
+               static_cast<std::uint32_t>(w), words, d2);
 }
 
 }  // namespace
+
+void start_nearest(std::uint32_t* words, float* d2) {
+  std::fill(d2, d2 + kNearestWords, INFINITY);
+  std::fill(words, words + kNearestWords, 0u);
+}
+
+void offer_word(float d, std::uint32_t word, std::uint32_t* words, float* d2) {
+  if (!(d < d2[kNearestWords - 1])) return;
+  int j = kNearestWords - 1;
+  for (; j > 0 && d < d2[j - 1]; --j) {
+    d2[j] = d2[j - 1];
+    words[j] = words[j - 1];
+  }
+  d2[j] = d;
+  words[j] = word;
+}
 
 float squared_distance(const float* a, const float* b, int dims) {
   float sum = 0.0f;

@@ -54,6 +54,13 @@ void check_soft_assign_inputs(std::span<const float> descriptors, int dims, cons
 SoftAssignment soft_assign_ref(std::span<const float> descriptors, int dims, const WordCentres& codebook,
                                const SoftAssignParams& params);
 
+// The running list of the kNearestWords nearest words of one descriptor, ascending by
+// d²: start_nearest empties it (+inf, word 0); offer_word inserts a word if it is
+// nearer than the last kept. Offered in ascending word order, ties go to the lower
+// index. Shared by every CPU path so that they rank identically.
+void start_nearest(std::uint32_t* words, float* d2);
+void offer_word(float d, std::uint32_t word, std::uint32_t* words, float* d2);
+
 // Squared distance as both paths compute it: sequentially over dimensions, in float.
 float squared_distance(const float* a, const float* b, int dims);
 

@@ -168,6 +168,18 @@ TEST(RepresentationStackScaling, DimensionScalesApplyBeforeAssignment) {
   EXPECT_EQ(mid.assignments[0].weights, expected.weights);
 }
 
+// The fast CPU stack is the reference stack computed faster: every integral image equal.
+TEST(RepresentationStackFastCpu, EqualsTheReferenceStack) {
+  const cv::Mat image = textured_image(45, 31, 21);
+  const StackConfig config = sampled_config(image, 24);
+  const RepresentationStack reference(image, config, StackPath::cpu_reference);
+  const RepresentationStack fast(image, config, StackPath::cpu_fast);
+  for (int r = 0; r < kRepresentations; ++r) {
+    const auto representation = static_cast<Representation>(r);
+    EXPECT_EQ(fast.integral(representation).sums, reference.integral(representation).sums) << representation_name(representation);
+  }
+}
+
 TEST(RepresentationStackBounds, TextonScaleKeepsWholeImageSumsInInt32) {
   for (std::size_t pixels : {std::size_t{1}, std::size_t{466616}, std::size_t{1423020}, std::size_t{8000000}}) {
     const std::int32_t scale = texton_fixed_point_scale(pixels);

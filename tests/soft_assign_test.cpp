@@ -2,6 +2,7 @@
 // computation.
 
 #include "host/soft_assign.hpp"
+#include "host/soft_assign_fast.hpp"
 #include "kernels_ref/soft_assign.hpp"
 #include "test_support.hpp"
 
@@ -163,6 +164,47 @@ TEST_F(SoftAssignEquivalence, BadInputIsRejectedOnBothPaths) {
   std::vector<float> nan_centres = enough;
   nan_centres[5] = NAN;
   both_throw(x, 2, {16, 2, nan_centres}, 1.0f);
+}
+
+// The fast CPU path runs the reference's float operations in the same order, so it must
+// agree bit for bit: word counts that are and are not multiples of the 8-word blocks,
+// both compiled variants, and exact ties (integer-valued descriptors) for the rank rule.
+TEST(SoftAssignFastCpu, EqualsReferenceBitForBit) {
+  struct Case {
+    int words, dims, pixels;
+    bool integers;
+  };
+  for (const Case c : {Case{512, 17, 300, false}, Case{37, 13, 500, false}, Case{8, 1, 200, false}, Case{64, 32, 800, true},
+                       Case{45, 3, 800, true}}) {
+    testing::Random random(static_cast<std::uint64_t>(c.words * 131 + c.dims));
+    const auto values = [&](std::size_t n, std::uint64_t seed) {
+      if (!c.integers) return random_floats(n, -1.0f, 1.0f, seed);
+      std::vector<float> v(n);
+      for (float& x : v) x = static_cast<float>(random.uniform(0, 2));
+      return v;
+    };
+    const std::vector<float> centres = values(static_cast<std::size_t>(c.words * c.dims), 5u);
+    const std::vector<float> x = values(static_cast<std::size_t>(c.pixels * c.dims), 6u);
+    const WordCentres codebook{c.words, c.dims, centres};
+    const SoftAssignParams params{c.integers ? 1.5f : estimate_bandwidth(x, c.dims, codebook)};
+    const SoftAssignment ref = soft_assign_ref(x, c.dims, codebook, params);
+    for (const FastCpuKernel kernel : {FastCpuKernel::best, FastCpuKernel::baseline}) {
+      const SoftAssignment fast = soft_assign_fast(x, c.dims, codebook, params, kernel);
+      EXPECT_EQ(fast.pixels, ref.pixels);
+      EXPECT_EQ(fast.words, ref.words) << c.words << " words, " << c.dims << " dims";
+      EXPECT_EQ(fast.weights, ref.weights) << c.words << " words, " << c.dims << " dims";
+    }
+  }
+}
+
+TEST(SoftAssignFastCpu, RejectsWhatTheReferenceRejects) {
+  const std::vector<float> few(4 * 2, 0.0f), x(10, 0.0f), enough(16 * 2, 0.0f);
+  EXPECT_THROW(soft_assign_fast(x, 2, {4, 2, few}, {1.0f}), std::invalid_argument);
+  EXPECT_THROW(soft_assign_fast(x, 3, {16, 2, enough}, {1.0f}), std::invalid_argument);
+  EXPECT_THROW(soft_assign_fast(x, 2, {16, 2, enough}, {0.0f}), std::invalid_argument);
+  std::vector<float> nan_x = x;
+  nan_x[3] = NAN;
+  EXPECT_THROW(soft_assign_fast(nan_x, 2, {16, 2, enough}, {1.0f}), std::invalid_argument);
 }
 
 }  // namespace

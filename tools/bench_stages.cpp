@@ -90,24 +90,33 @@ std::vector<BenchRow> bench_integral_images(const vk::Context& context, const cv
 std::vector<BenchRow> bench_representation_stack(const vk::Context& context, const cv::Mat& image,
                                                  const StackConfig& config) {
   const long long pixels = static_cast<long long>(image.cols) * image.rows;
-  std::vector<StageTime> cpu_times, device_times;
-  StackIntermediates cpu_mid, device_mid;
+  std::vector<StageTime> cpu_times, fast_times, device_times;
+  StackIntermediates cpu_mid, fast_mid, device_mid;
   RepresentationStack cpu(image, config, StackPath::cpu_reference, nullptr, &cpu_times, 0, &cpu_mid);
+  RepresentationStack fast(image, config, StackPath::cpu_fast, nullptr, &fast_times, 0, &fast_mid);
   RepresentationStack device(image, config, StackPath::device, &context, &device_times, 0, &device_mid);
 
   if (cpu.integral(Representation::texton_mean).sums != device.integral(Representation::texton_mean).sums)
     throw std::runtime_error("representation stack: device average features differ from the CPU reference");
+  for (int bag = 0; bag < kBagsOfWords; ++bag) {
+    const auto b = static_cast<std::size_t>(bag);
+    if (fast_mid.assignments[b].words != cpu_mid.assignments[b].words ||
+        fast_mid.assignments[b].weights != cpu_mid.assignments[b].weights)
+      throw std::runtime_error("representation stack: the fast CPU soft assignment differs from the reference");
+  }
   const double agreement = assignment_agreement(cpu_mid, device_mid);
   if (agreement < kMinAssignmentAgreement)
     throw std::runtime_error("representation stack: device soft assignment agrees with the reference on only " +
                              std::to_string(100.0 * agreement) + "% of (pixel, rank) entries");
 
-  const std::map<std::string, double> cpu_ms = by_stage(cpu_times), device_ms = by_stage(device_times);
+  const std::map<std::string, double> cpu_ms = by_stage(cpu_times), fast_ms = by_stage(fast_times),
+                                      device_ms = by_stage(device_times);
   const std::string words = std::to_string(config.codebooks[0].words) + " words";
   std::vector<BenchRow> rows;
   for (const char* stage : {"texton", "sift", "ltp", "selfsim"})
     rows.push_back({stage, "descriptor", "cpu", cpu_ms.at(stage), pixels, 0.0, ""});
   rows.push_back({"assign", words, "reference", cpu_ms.at("assign"), pixels, 0.0, ""});
+  rows.push_back({"assign", words, "cpu", fast_ms.at("assign"), pixels, 0.0, "\"equal_to_reference\":true"});
   rows.push_back({"assign", words, "vulkan", device_ms.at("assign"), pixels, 0.0,
                   "\"agreement_with_cpu\":" + std::to_string(agreement)});
   rows.push_back({"integral", "stack 5 representations", "reference", cpu_ms.at("integral"), pixels, 0.0, ""});

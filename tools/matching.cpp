@@ -22,6 +22,8 @@ class StageClock {
     std::printf("  %-10s %9.1f ms\n", stage, std::chrono::duration<double, std::milli>(now - last_).count());
     last_ = now;
   }
+  // Starts the next lap now: the time since the last lap was reported another way.
+  void restart() { last_ = std::chrono::steady_clock::now(); }
 
  private:
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
@@ -134,6 +136,7 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
       &timings);
   if (terminal) std::printf("\n");
   std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
+  clock.restart();
 
   const std::string summary =
       write_match_outputs(out_dir, spec, settings,

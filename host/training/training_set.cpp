@@ -15,8 +15,9 @@ TrainingSet::TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datas
     const datasets::GroundTruthPair& p = pairs[i];
     std::vector<MatchSample> drawn = sample_pair(p, task, static_cast<std::uint32_t>(i), sampling);
     if (drawn.empty()) throw std::runtime_error(p.name + ": no training sample could be drawn");
-    stacks_.push_back({RepresentationStack(p.first, config, StackPath::cpu_reference),
-                       RepresentationStack(p.second, config, StackPath::cpu_reference)});
+    // The fast CPU stack is bit-identical to the reference one (and much faster).
+    stacks_.push_back({RepresentationStack(p.first, config, StackPath::cpu_fast),
+                       RepresentationStack(p.second, config, StackPath::cpu_fast)});
     for (const MatchSample& s : drawn) positives_ += s.label > 0 ? 1 : 0;
     samples_.insert(samples_.end(), drawn.begin(), drawn.end());
     if (on_pair) on_pair(i + 1, pairs.size());
