@@ -6,6 +6,7 @@
 #include "host/matcher.hpp"
 #include "host/model/random_model.hpp"
 #include "host/training/checkpoint.hpp"
+#include "host/training/match_samples.hpp"
 #include "host/training/stump_fit.hpp"
 #include "host/training/trainer.hpp"
 #include "stack_fixtures.hpp"
@@ -69,6 +70,40 @@ datasets::GroundTruthPair shifted_pair(int width, int height, int d, std::uint64
   p.disparity = cv::Mat(height, width, CV_32FC1, cv::Scalar(static_cast<float>(d)));
   p.disparity.colRange(0, d).setTo(std::numeric_limits<float>::quiet_NaN());
   return p;
+}
+
+// Negatives: none within the margin, inside the image and range; near_fraction of them
+// within margin + near_band, and with near_fraction = 0 as many as the uniform share of
+// that band predicts.
+TEST(MatchSamples, NearMissNegativesFollowTheRequestedShare) {
+  const datasets::GroundTruthPair pair = shifted_pair(200, 40, 30, 7);
+  const auto near_share = [&](double fraction) {
+    training::SamplingParams p;
+    p.positives_per_pair = 400;
+    p.negatives_per_positive = 20;
+    p.near_fraction = fraction;
+    p.near_band = 6;
+    std::size_t negatives = 0, near = 0;
+    for (const training::MatchSample& s : training::sample_pair(pair, datasets::Task::stereo, 0, p)) {
+      if (s.label > 0) {
+        EXPECT_EQ(s.x1 - s.x2, 30);
+        continue;
+      }
+      const int d = s.x1 - s.x2;
+      EXPECT_GT(std::abs(d - 30), 2) << "a negative within the margin";
+      EXPECT_GE(s.x2, 0);
+      EXPECT_LE(d, 30);  // d_max of the pair is its largest true disparity
+      ++negatives;
+      near += std::abs(d - 30) <= 2 + 6 ? 1 : 0;
+    }
+    EXPECT_EQ(negatives, 400u * 20u);
+    return static_cast<double>(near) / static_cast<double>(negatives);
+  };
+  // Uniform d in [0, 30] outside the margin: 6 of the 27 admissible values are near.
+  EXPECT_NEAR(near_share(0.0), 6.0 / 27.0, 0.02);
+  // Near misses: fraction f plus the uniform draws that land in the band.
+  EXPECT_NEAR(near_share(0.5), 0.5 + 0.5 * 6.0 / 27.0, 0.03);
+  EXPECT_NEAR(near_share(1.0), 1.0, 1e-12);
 }
 
 struct TinyTraining {

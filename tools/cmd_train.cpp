@@ -66,6 +66,8 @@ int run_train(std::span<char* const> args) {
   parser.option("positives-per-pair", "N", "1000", "stereo/flow: positives drawn per pair (all, if fewer)");
   parser.option("negatives-per-positive", "N", "50", "stereo/flow: negatives per positive (paper: 50)");
   parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
+  parser.option("near-negatives", "F", "0.5", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
+  parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
   parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");
   parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
@@ -92,6 +94,8 @@ int run_train(std::span<char* const> args) {
   config.sampling.positives_per_pair = parser.get_int("positives-per-pair");
   config.sampling.negatives_per_positive = parser.get_int("negatives-per-positive");
   config.sampling.margin = parser.get_double("margin");
+  config.sampling.near_fraction = parser.get_double("near-negatives");
+  config.sampling.near_band = parser.get_int("near-band");
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");
   config.rectangles.rectangles_per_representation = parser.get_int("rectangles");

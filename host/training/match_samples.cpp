@@ -25,6 +25,25 @@ std::vector<Pixel> draw_distinct(std::vector<Pixel> pixels, std::size_t count, S
   return pixels;
 }
 
+// Whether the negative being drawn is a near miss: decided by the first try, kept until
+// one is accepted. With near_fraction 0 it draws nothing from the stream.
+class NegativeKind {
+ public:
+  explicit NegativeKind(const SamplingParams& p)
+      : reach(static_cast<int>(std::ceil(p.margin)) + p.near_band), fraction_(p.near_fraction) {}
+  bool near(SplitMix64& rng) {
+    if (!decided_) near_ = fraction_ > 0.0 && rng.unit() < fraction_;
+    decided_ = true;
+    return near_;
+  }
+  void accepted() { decided_ = false; }
+  const int reach;  // the largest offset of a near miss from the rounded truth, per component
+
+ private:
+  double fraction_;
+  bool decided_ = false, near_ = false;
+};
+
 int uniform_int(SplitMix64& rng, int lo, int hi) {
   return lo + static_cast<int>(rng.below(static_cast<std::uint64_t>(hi - lo + 1)));
 }
@@ -51,12 +70,20 @@ void sample_stereo(const datasets::GroundTruthPair& t, std::uint32_t pair, const
   }
   const std::size_t negatives = (out.size()) * static_cast<std::size_t>(p.negatives_per_positive);
   // Rejection sampling; a pixel with no admissible negative (tiny x) is simply redrawn.
+  // Each negative's kind (near miss or uniform) is decided once and kept through its
+  // rejections, so the share of near misses is near_fraction however often either
+  // kind is rejected.
+  NegativeKind kind(p);
   for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
+    const bool near = kind.near(rng);
     const Pixel q = known[rng.below(known.size())];
     const float dg = d.at<float>(q.y, q.x);
-    const int dd = uniform_int(rng, 0, std::min(range, q.x));
+    const int dd = near ? static_cast<int>(std::lround(dg)) + uniform_int(rng, -kind.reach, kind.reach)
+                        : uniform_int(rng, 0, std::min(range, q.x));
+    if (dd < 0 || dd > std::min(range, q.x)) continue;
     if (std::fabs(static_cast<double>(dd) - static_cast<double>(dg)) <= p.margin) continue;
     out.push_back({pair, q.x, q.y, q.x - dd, q.y, -1});
+    kind.accepted();
     ++n;
   }
 }
@@ -81,14 +108,25 @@ void sample_flow(const datasets::GroundTruthPair& t, std::uint32_t pair, const S
     out.push_back({pair, q.x, q.y, q.x + static_cast<int>(std::lround(v[0])), q.y + static_cast<int>(std::lround(v[1])), 1});
   }
   const std::size_t negatives = out.size() * static_cast<std::size_t>(p.negatives_per_positive);
+  NegativeKind kind(p);  // as for stereo
   for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
+    const bool near = kind.near(rng);
     const Pixel q = known[rng.below(known.size())];
     const cv::Vec2f v = f.at<cv::Vec2f>(q.y, q.x);
-    const int fx = uniform_int(rng, -p.flow_range, p.flow_range), fy = uniform_int(rng, -p.flow_range, p.flow_range);
+    int fx = 0, fy = 0;
+    if (near) {
+      fx = static_cast<int>(std::lround(v[0])) + uniform_int(rng, -kind.reach, kind.reach);
+      fy = static_cast<int>(std::lround(v[1])) + uniform_int(rng, -kind.reach, kind.reach);
+      if (std::abs(fx) > p.flow_range || std::abs(fy) > p.flow_range) continue;
+    } else {
+      fx = uniform_int(rng, -p.flow_range, p.flow_range);
+      fy = uniform_int(rng, -p.flow_range, p.flow_range);
+    }
     const int x2 = q.x + fx, y2 = q.y + fy;
     if (x2 < 0 || y2 < 0 || x2 >= w || y2 >= h) continue;
     if (std::hypot(static_cast<double>(fx) - v[0], static_cast<double>(fy) - v[1]) <= p.margin) continue;
     out.push_back({pair, q.x, q.y, x2, y2, -1});
+    kind.accepted();
     ++n;
   }
 }
@@ -113,7 +151,8 @@ void sample_change(const datasets::GroundTruthPair& t, std::uint32_t pair, const
 std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, datasets::Task task, std::uint32_t pair,
                                      const SamplingParams& params) {
   if (params.positives_per_pair < 1 || params.negatives_per_positive < 1 || params.change_per_pair < 1 ||
-      params.flow_range < 0 || !(params.margin >= 0.0))
+      params.flow_range < 0 || !(params.margin >= 0.0) || !(params.near_fraction >= 0.0 && params.near_fraction <= 1.0) ||
+      params.near_band < 1)
     throw std::invalid_argument("sampling parameters out of range");
   SplitMix64 rng(codebook::derive_seed(params.seed, pair));
   std::vector<MatchSample> out;

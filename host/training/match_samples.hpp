@@ -3,13 +3,21 @@
 // pairs (x1 in the first image, x2 in the second) labelled match (+1) or non-match (-1).
 //
 //  * stereo: positives (x, x - round(d_gt)) at pixels with known disparity; negatives
-//    (x, x - d) at random known pixels for random d in [0, d_max] with |d - d_gt| >
-//    margin. The default margin of 2 px is the bad-2 criterion: every negative is an
-//    answer the standard metric counts as wrong, while disparities within it (sub-pixel
-//    ground truth rounds to the positive by up to 0.5 px, and a shift of 1-2 px changes
-//    4 x 4-cell bag-of-words rectangles very little) are neither class.
-//  * flow: positives (x, x + round(f_gt)); negatives (x, x + f) for f uniform in
-//    [-range, range]^2 with |f - f_gt| > margin (Euclidean).
+//    (x, x - d) at random known pixels with |d - d_gt| > margin, d in [0, d_max]. The
+//    default margin of 2 px is the bad-2 criterion: every negative is an answer the
+//    standard metric counts as wrong, while disparities within it (sub-pixel ground
+//    truth rounds to the positive by up to 0.5 px, and a shift of 1-2 px changes 4 x
+//    4-cell bag-of-words rectangles very little) are neither class.
+//    A fraction `near_fraction` of the negatives are near misses, d within margin +
+//    near_band of the truth; the rest are uniform over [0, d_max]. Winner-take-all
+//    compares the true disparity with every other one of the same pixel, and its hard
+//    competitors are the neighbours, whose rectangles overlap the true one's: uniform
+//    negatives alone are mostly far, easy ones (a 2-12 px band is about 15% of a
+//    third-size Middlebury range), so the classifier would see few of the answers it
+//    must rank below the truth.
+//  * flow: positives (x, x + round(f_gt)); negatives (x, x + f) with |f - f_gt| >
+//    margin (Euclidean), f in [-range, range]^2: near misses within margin + near_band
+//    of round(f_gt) per component, the rest uniform.
 //  * change: every pixel is (x, x); unchanged pixels are positives (they match),
 //    changed ones negatives; unknown pixels are skipped.
 //
@@ -32,6 +40,8 @@ struct SamplingParams {
   int positives_per_pair = 1000;   // stereo, flow: at most this many positives per pair (all if fewer)
   int negatives_per_positive = 50; // stereo, flow (paper: 50x as many negatives)
   double margin = 2.0;             // stereo, flow: a negative is farther than this from the truth, pixels
+  double near_fraction = 0.5;      // stereo, flow: share of negatives drawn as near misses
+  int near_band = 10;              // stereo, flow: near misses lie within margin + near_band, pixels
   int flow_range = 16;             // flow: negatives' flow components lie in [-range, range]
   int change_per_pair = 20000;     // change: at most this many pixels per pair, either class
 };

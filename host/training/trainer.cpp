@@ -60,6 +60,8 @@ std::string config_json(const TrainConfig& c) {
   j += ",\"positives_per_pair\":" + std::to_string(s.positives_per_pair);
   j += ",\"negatives_per_positive\":" + std::to_string(s.negatives_per_positive);
   j += ",\"margin\":" + std::to_string(s.margin);
+  j += ",\"near_fraction\":" + std::to_string(s.near_fraction);
+  j += ",\"near_band\":" + std::to_string(s.near_band);
   j += ",\"flow_range\":" + std::to_string(s.flow_range);
   j += ",\"change_per_pair\":" + std::to_string(s.change_per_pair);
   j += ",\"cell\":" + std::to_string(c.cell);
