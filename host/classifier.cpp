@@ -16,7 +16,7 @@ StumpsByRepresentation stumps_for(const model::Model& model, const Representatio
     const auto r = static_cast<std::size_t>(s.representation);
     const float unit = s.representation == Representation::texton_mean ? static_cast<float>(image.texton_scale())
                                                                         : static_cast<float>(kWeightOne);
-    out[r].push_back({model.rectangles[r].at(s.rectangle), s.channel, s.theta * unit, s.a, s.b});
+    out[r].push_back({model.rectangles[r].at(s.rectangle), s.channel, s.theta * unit, s.a, s.b, s.absolute});
   }
   return out;
 }

@@ -79,10 +79,10 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   // The shader walks one group's stumps in one loop; keep it within the driver's budget.
   const std::uint32_t budget = info.max_shader_loop_iterations;
   // Groups start at binding offsets that are multiples of minStorageBufferOffsetAlignment
-  // (at most 256 bytes, i.e. 8 stumps): segments are padded to it and split in multiples of 8.
-  const std::size_t alignment_stumps =
-      std::max<std::size_t>(1, static_cast<std::size_t>(info.min_storage_buffer_offset_alignment) / sizeof(GpuStump));
-  const std::size_t stumps_per_dispatch = ((budget == 0 ? std::size_t{1} << 20 : budget - 64) / 8) * 8;
+  // (at most 256 bytes, i.e. 64 stumps): segments are padded to it and split in multiples of it.
+  const std::size_t alignment_stumps = stump_alignment(info.min_storage_buffer_offset_alignment);
+  const std::size_t stumps_per_dispatch =
+      ((budget == 0 ? std::size_t{1} << 20 : budget - 64) / alignment_stumps) * alignment_stumps;
 
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment_stumps, stumps_per_dispatch);
   const std::vector<GpuStump>& uploaded = packed.stumps;

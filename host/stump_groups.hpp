@@ -7,18 +7,29 @@
 #include "host/cost_volume.hpp"
 #include "host/representation_stack.hpp"
 
+#include <algorithm>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 namespace matchboost {
 
-// Mirrors `struct Stump` in the shaders (std430: eight 4-byte members).
+// Mirrors `struct Stump` in shaders/include/stump_struct.inc (std430: nine 4-byte members).
 struct GpuStump {
   std::int32_t x0, y0, x1, y1;
   std::uint32_t channel;  // relative to the chunk's first channel
   float threshold;
   std::int32_t a, b;
+  std::uint32_t absolute;  // 1: the test is on |S1 - S2|
 };
+static_assert(sizeof(GpuStump) == 36);
+
+// The smallest stump count whose bytes are a multiple of the device's
+// minStorageBufferOffsetAlignment (a power of two): groups start at multiples of it.
+inline std::size_t stump_alignment(std::uint64_t min_offset_alignment) {
+  const std::size_t bytes = std::max<std::size_t>(1, static_cast<std::size_t>(min_offset_alignment));
+  return bytes / std::gcd(bytes, sizeof(GpuStump));
+}
 
 struct StumpGroup {
   int representation = 0;

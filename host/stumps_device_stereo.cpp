@@ -67,8 +67,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     per_dispatch = (budget - kIterationsOnce) / kIterationsPerStump;
   }
   if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
-  const std::size_t alignment =
-      std::max<std::size_t>(1, static_cast<std::size_t>(info.min_storage_buffer_offset_alignment) / sizeof(GpuStump));
+  const std::size_t alignment = stump_alignment(info.min_storage_buffer_offset_alignment);
   if (per_dispatch < alignment)
     throw std::runtime_error("cost volume: the loop budget allows fewer stumps per dispatch than one aligned group");
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);

@@ -3,6 +3,7 @@
 #include "host/parallel.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -71,7 +72,7 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
         if (box::window_is_empty(w)) return s.b;
         const box::Box b1 = box::box_at(p1x, p1y, w, gw, gh), b2 = box::box_at(p2x, p2y, w, gw, gh);
         return box::stump_value(box::box_sum(plane1, gw, b1), box::box_sum(plane2, gw, b2), box::box_area(b1),
-                                s.threshold, s.a, s.b);
+                                s.threshold, s.absolute, s.a, s.b);
       };
       for (int y = lo; y < hi; ++y) {
         std::int32_t* out = acc.data() + static_cast<std::size_t>(y - row_begin) * per_row;
@@ -88,7 +89,8 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
             std::int32_t value;
             if (inside1 && p2x >= x_lo && p2x <= x_hi && p2y >= y_lo && p2y <= y_hi) {
               const float f2 = sums2[static_cast<std::size_t>(p2y) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(p2x)];
-              value = f1 - f2 > threshold ? fired : s.b;
+              const float difference = s.absolute ? std::fabs(f1 - f2) : f1 - f2;
+              value = difference > threshold ? fired : s.b;
             } else {
               value = exact(p1x, p1y, p2x, p2y);
             }

@@ -39,6 +39,7 @@ struct BlockTables {
   std::vector<StumpRow> rows;
   std::vector<float> f1, r2, thresholds;
   std::vector<std::uint32_t> a;
+  std::vector<std::uint32_t> magnitude;  // per stump: ANDed into the difference, clears the sign of absolute stumps
   std::vector<std::uint32_t> columns1, columns2;  // [stump][grid column]: sums over the window's rows
 
   void prepare(int w, int d_min, int padded_candidates) {
@@ -52,7 +53,8 @@ struct BlockTables {
 
 // The pass over a row: for every pixel, `NV` accumulator vectors (candidates
 // [first, first + 8 NV)) stay in registers while the block's stumps stream past.
-// f1 - f2 > threshold is the reference's test; NaN on either side fails it.
+// f1 - f2 > threshold is the reference's test (|f1 - f2| for an absolute stump: the
+// sign bit cleared); NaN on either side fails it, with or without its sign.
 template <std::size_t NV>
 [[gnu::always_inline]] inline void pass_over_row(const BlockTables& t, int count, int padded, int first,
                                                  std::uint32_t* tile) {
@@ -64,14 +66,15 @@ template <std::size_t NV>
     const float* r2 = t.r2.data() + (t.origin - x + first);
     for (int s = 0; s < count; ++s) {
       const float f = f1[static_cast<std::ptrdiff_t>(s) * t.width], th = t.thresholds[static_cast<std::size_t>(s)];
-      const std::uint32_t as = t.a[static_cast<std::size_t>(s)];
+      const std::uint32_t as = t.a[static_cast<std::size_t>(s)], ms = t.magnitude[static_cast<std::size_t>(s)];
       const f32x8 v1 = {f, f, f, f, f, f, f, f}, threshold = {th, th, th, th, th, th, th, th};
-      const u32x8 a = {as, as, as, as, as, as, as, as};
+      const u32x8 a = {as, as, as, as, as, as, as, as}, magnitude = {ms, ms, ms, ms, ms, ms, ms, ms};
       const float* row2 = r2 + static_cast<std::ptrdiff_t>(s) * t.r2_len;
       for (std::size_t j = 0; j < NV; ++j) {
         f32x8 v2;
         std::memcpy(&v2, row2 + j * kVectorLanes, sizeof(f32x8));
-        const auto fires = reinterpret_cast<u32x8>((v1 - v2) > threshold);
+        const f32x8 difference = reinterpret_cast<f32x8>(reinterpret_cast<u32x8>(v1 - v2) & magnitude);
+        const auto fires = reinterpret_cast<u32x8>(difference > threshold);
         acc[j] += fires & a;
       }
     }
@@ -147,7 +150,7 @@ std::uint32_t exact_fired(const StumpRow& row, const std::uint32_t* columns1, co
   const box::Box b1 = box::box_at(p1x, p1y, w, gw, gh), b2 = box::box_at(p2x, p1y, w, gw, gh);
   const int sum1 = box::box_sum_from_corners(0u, columns1[b1.x0], 0u, columns1[b1.x1]);
   const int sum2 = box::box_sum_from_corners(0u, columns2[b2.x0], 0u, columns2[b2.x1]);
-  return static_cast<std::uint32_t>(box::stump_value(sum1, sum2, box::box_area(b1), s.threshold, s.a, 0));
+  return static_cast<std::uint32_t>(box::stump_value(sum1, sum2, box::box_area(b1), s.threshold, s.absolute, s.a, 0));
 }
 
 // What the border handling needs to know about the row.
@@ -168,8 +171,9 @@ void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const 
   const auto a = static_cast<std::uint32_t>(row.spec->a);
   const float threshold = row.spec->threshold;
   const int* column_of = g.column_of;
+  const bool absolute = row.spec->absolute;
   const auto column_sum = [](const std::uint32_t* columns, int c0, int c1_) {
-    return static_cast<float>(box::box_sum_from_corners(0u, columns[c0], 0u, columns[c1_]));
+    return box::box_sum_from_corners(0u, columns[c0], 0u, columns[c1_]);
   };
   // Pixels with a masked candidate: x outside [first, last], or some x2 in
   // [x - d_max, x - d_min] outside it. The others the tables covered entirely.
@@ -195,8 +199,8 @@ void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const 
     const auto left_crop = [&](int k, int x2) {
       const int p2x = column_of[x2];
       if (p2x + r.x1 <= 0) return;  // empty window
-      const float f1 = column_sum(c1, p1x - p2x, p1x + r.x1), f2 = column_sum(c2, 0, p2x + r.x1);
-      if (f1 - f2 > threshold * static_cast<float>((p2x + r.x1) * height)) out[k] += a;
+      const int s1 = column_sum(c1, p1x - p2x, p1x + r.x1), s2 = column_sum(c2, 0, p2x + r.x1);
+      if (box::stump_difference(s1, s2, absolute) > threshold * static_cast<float>((p2x + r.x1) * height)) out[k] += a;
     };
     if (last < first) {  // no uncropped column at all
       clip(0, g.candidates, exact);
@@ -213,11 +217,11 @@ void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const 
       clip(k_of(first) + 1, g.candidates, exact);
       const int w1 = g.gw - p1x;
       if (r.x0 >= w1) continue;  // empty window
-      const float f1 = column_sum(c1, p1x + r.x0, g.gw);
+      const int s1 = column_sum(c1, p1x + r.x0, g.gw);
       const float t = threshold * static_cast<float>((w1 - r.x0) * height);
       clip(k_of(cell_end), k_of(first) + 1, [&](int k, int x2) {
         const int p2x = column_of[x2];
-        if (f1 - column_sum(c2, p2x + r.x0, p2x + w1) > t) out[k] += a;
+        if (box::stump_difference(s1, column_sum(c2, p2x + r.x0, p2x + w1), absolute) > t) out[k] += a;
       });
     } else {
       clip(0, k_of(cell_end), exact);                    // x2 right of x's column (d < 0)
@@ -258,6 +262,7 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
     t.r2.resize(kStumpBlock * static_cast<std::size_t>(t.r2_len));
     t.thresholds.resize(kStumpBlock);
     t.a.resize(kStumpBlock);
+    t.magnitude.resize(kStumpBlock);
     t.columns1.resize(kStumpBlock * static_cast<std::size_t>(gw + 1));
     t.columns2.resize(kStumpBlock * static_cast<std::size_t>(gw + 1));
     std::vector<float> sums2(static_cast<std::size_t>(width));
@@ -288,6 +293,7 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
             r2[last - x2] = sums2[static_cast<std::size_t>(x2)];
           t.thresholds[k] = row.threshold;
           t.a[k] = static_cast<std::uint32_t>(stumps[i].a);
+          t.magnitude[k] = stumps[i].absolute ? 0x7fffffffu : 0xffffffffu;
         }
         if (count == 0) continue;
         if (avx2)

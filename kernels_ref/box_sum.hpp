@@ -2,6 +2,7 @@
 // C++ side of the helpers shared with the shaders: box sums (shaders/include/box_sum.inc)
 // and the stump rule (shaders/include/stump.inc).
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -11,6 +12,7 @@ using uint = std::uint32_t;
 inline int clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 inline int min(int a, int b) { return a < b ? a : b; }
 inline int max(int a, int b) { return a > b ? a : b; }
+inline float abs(float v) { return std::fabs(v); }  // GLSL's abs(float), not C's int abs
 
 #define MB_FUNC inline
 #include "box_sum.inc"

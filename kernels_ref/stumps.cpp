@@ -51,7 +51,7 @@ void accumulate_stumps_ref(const RepresentationPair& planes, int width, int heig
           const box::Box b1 = box::box_at(p1x, p1y, w, gw, gh), b2 = box::box_at(p2x, p2y, w, gw, gh);
           const int sum1 = box::box_sum(planes.image1->plane(static_cast<int>(s.channel)), gw, b1);
           const int sum2 = box::box_sum(planes.image2->plane(static_cast<int>(s.channel)), gw, b2);
-          total = wrapping_add(total, box::stump_value(sum1, sum2, box::box_area(b1), s.threshold, s.a, s.b));
+          total = wrapping_add(total, box::stump_value(sum1, sum2, box::box_area(b1), s.threshold, s.absolute, s.a, s.b));
         }
         std::int32_t& cell_total = out[static_cast<std::size_t>(x) * candidates.size() + c];
         cell_total = wrapping_add(cell_total, total);

@@ -13,14 +13,15 @@
 namespace matchboost {
 
 // One stump as the kernels evaluate it: its rectangle, channel, threshold in integral
-// units per grid element (theta times the representation's fixed-point unit), and
-// fixed-point a and b.
+// units per grid element (theta times the representation's fixed-point unit),
+// fixed-point a and b, and whether it tests the absolute difference.
 struct StumpSpec {
   box::BoxRect rect{};
   std::uint32_t channel = 0;
   float threshold = 0.0f;
   std::int32_t a = 0;
   std::int32_t b = 0;
+  bool absolute = false;
 };
 
 // A candidate's offset: x2 = x1 + (dx, dy). Stereo: (-d, 0); flow: (fx, fy); change: (0, 0).

@@ -15,16 +15,7 @@
 
 layout(local_size_x = 64) in;
 
-struct Stump {
-  int x0;
-  int y0;
-  int x1;
-  int y1;
-  uint channel;  // relative to the first plane of the bound integral ranges
-  float threshold;
-  int a;
-  int b;
-};
+#include "stump_struct.inc"
 
 layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
 layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };

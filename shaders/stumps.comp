@@ -15,16 +15,7 @@
 
 layout(local_size_x = 64) in;
 
-struct Stump {
-  int x0;
-  int y0;
-  int x1;
-  int y1;
-  uint channel;  // relative to the first plane of the bound integral ranges
-  float threshold;
-  int a;
-  int b;
-};
+#include "stump_struct.inc"
 
 layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
 layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };
@@ -68,7 +59,7 @@ void main() {
     const uint base = s.channel * plane;
     const int sum1 = MB_BOX_SUM(sums1, base, p.grid_width, b1);
     const int sum2 = MB_BOX_SUM(sums2, base, p.grid_width, b2);
-    total += stump_value(sum1, sum2, box_area(b1), s.threshold, s.a, s.b);
+    total += stump_value(sum1, sum2, box_area(b1), s.threshold, s.absolute != 0u, s.a, s.b);
   }
   const uint at = uint(gl_GlobalInvocationID.y) * uint(p.width) * p.candidate_count + item;
   acc[at] += total;

@@ -26,16 +26,7 @@ layout(local_size_x = 8) in;
 layout(constant_id = 0) const int PIXELS = 8;
 layout(constant_id = 1) const int CANDIDATES = 16;
 
-struct Stump {
-  int x0;
-  int y0;
-  int x1;
-  int y1;
-  uint channel;  // relative to the first plane of the bound integral ranges
-  float threshold;
-  int a;
-  int b;
-};
+#include "stump_struct.inc"
 
 layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
 layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };
@@ -98,7 +89,8 @@ void main() {
     }
     [[unroll]] for (int i = 0; i < PIXELS; ++i)
       [[unroll]] for (int j = 0; j < CANDIDATES; ++j) {
-        precise const float difference = f1[i] - f2[i - j + CANDIDATES - 1];
+        precise const float signed_difference = f1[i] - f2[i - j + CANDIDATES - 1];
+        const float difference = st.absolute != 0u ? abs(signed_difference) : signed_difference;
         total[i][j] += uncropped1[i] && uncropped2[i - j + CANDIDATES - 1] && difference > threshold ? st.a : 0;
       }
     if (tile_x >= first && tile_x + PIXELS - 1 <= last && x2_lo >= first && x2_lo + PIXELS + CANDIDATES - 2 <= last)
@@ -126,7 +118,7 @@ void main() {
         const uint base = st.channel * plane;
         acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(first_c + j)] +=
             stump_value(MB_BOX_SUM(sums1, base, p.grid_width, b1), MB_BOX_SUM(sums2, base, p.grid_width, b2),
-                        box_area(b1), st.threshold, st.a, 0);
+                        box_area(b1), st.threshold, st.absolute != 0u, st.a, 0);
       }
     }
   }

@@ -51,8 +51,8 @@ Model sample_model() {
   m.stumps = {
       {Representation::texton_words, 1, 5, -0.0f, kStumpOne, -kStumpOne},  // channel 5 < 6 texton words
       {Representation::sift_words, 0, 4, std::numeric_limits<float>::denorm_min(), 123456789, -23456789},
-      {Representation::selfsim_words, 0, 6, 0.1f, -1000000, 0},
-      {Representation::texton_mean, 2, 16, -9.75f, 1, -1},
+      {Representation::selfsim_words, 0, 6, 0.1f, -1000000, 0, true},
+      {Representation::texton_mean, 2, 16, -9.75f, 1, -1, true},  // absolute
       {Representation::texton_mean, 0, 0, std::numeric_limits<float>::max(), 0, 7},
   };
   m.training_config = std::string("{\"rounds\": 5, \"note\": \"caf\xC3\xA9\"}") + '\0' + "tail";
@@ -91,6 +91,7 @@ void expect_identical(const Model& a, const Model& b) {
     EXPECT_EQ(std::bit_cast<std::uint32_t>(x.theta), std::bit_cast<std::uint32_t>(y.theta)) << "stump " << m;
     EXPECT_EQ(x.a, y.a) << "stump " << m;
     EXPECT_EQ(x.b, y.b) << "stump " << m;
+    EXPECT_EQ(x.absolute, y.absolute) << "stump " << m;
   }
   EXPECT_EQ(a.training_config, b.training_config);
 }
@@ -106,6 +107,28 @@ TEST_F(ModelFile, RoundTripIsExact) {
   EXPECT_EQ(folder_contents(), std::vector<std::string>{"m.mbmodel"});
 }
 
+// Version 1 files (24-byte stumps, no difference field, signed stumps only) still load:
+// the shipped change and flow models are version 1.
+TEST_F(ModelFile, VersionOneFilesLoadAsSignedStumps) {
+  Model model = sample_model();
+  for (Stump& s : model.stumps) s.absolute = false;
+  const Bytes v2 = encode_model(model);
+  const std::size_t books = le64(v2, 20);
+  std::size_t stumps_at = 28 + books + 4;
+  for (const auto& rects : model.rectangles) stumps_at += 4 + 16 * rects.size();
+  Bytes v1(v2.begin(), v2.begin() + static_cast<std::ptrdiff_t>(stumps_at + 4));
+  for (std::size_t m = 0; m < model.stumps.size(); ++m) {
+    const auto from = v2.begin() + static_cast<std::ptrdiff_t>(stumps_at + 4 + 28 * m);
+    v1.insert(v1.end(), from, from + 24);
+  }
+  v1.insert(v1.end(), v2.begin() + static_cast<std::ptrdiff_t>(stumps_at + 4 + 28 * model.stumps.size()), v2.end());
+  put_le32(v1, 8, 1);
+  put_le64(v1, 12, v1.size() - 28);
+  fix_checksum(v1);
+  write_bytes(file("v1.mbmodel"), v1);
+  expect_identical(load_model(file("v1.mbmodel")), model);
+}
+
 TEST_F(ModelFile, RandomModelRoundTripsExactly) {
   RandomModelParams p;
   p.seed = 99;
@@ -119,7 +142,7 @@ TEST_F(ModelFile, LayoutIsTheDocumentedLittleEndianOne) {
   save_model(file("m.mbmodel"), model);
   const Bytes b = read_bytes(file("m.mbmodel"));
   EXPECT_EQ(std::memcmp(b.data(), "MBMODEL\0", 8), 0);
-  EXPECT_EQ(le32(b, 8), 1u);
+  EXPECT_EQ(le32(b, 8), 2u);
   EXPECT_EQ(le64(b, 12), b.size() - 28);
   const Bytes books = codebook::encode_codebooks(model.codebooks);
   ASSERT_EQ(le64(b, 20), books.size());
@@ -147,7 +170,8 @@ TEST_F(ModelFile, LayoutIsTheDocumentedLittleEndianOne) {
     EXPECT_EQ(le32(b, at + 12), std::bit_cast<std::uint32_t>(s.theta));
     EXPECT_EQ(static_cast<std::int32_t>(le32(b, at + 16)), s.a);
     EXPECT_EQ(static_cast<std::int32_t>(le32(b, at + 20)), s.b);
-    at += 24;
+    EXPECT_EQ(le32(b, at + 24), s.absolute ? 1u : 0u);
+    at += 28;
   }
   EXPECT_EQ(le32(b, at), model.training_config.size());
   at += 4;
@@ -265,10 +289,14 @@ TEST_F(ModelFile, WrongMagicThrows) {
 TEST_F(ModelFile, WrongVersionThrows) {
   save_model(file("good.mbmodel"), sample_model());
   Bytes b = read_bytes(file("good.mbmodel"));
-  put_le32(b, 8, 2);
+  put_le32(b, 8, 3);
   fix_checksum(b);  // a well-formed file from a newer format
-  write_bytes(file("v2.mbmodel"), b);
-  EXPECT_LOAD_FAILS(file("v2.mbmodel"), "unsupported model format version 2 (this build reads version 1)");
+  write_bytes(file("v3.mbmodel"), b);
+  EXPECT_LOAD_FAILS(file("v3.mbmodel"), "unsupported model format version 3 (this build reads versions 1 to 2)");
+  put_le32(b, 8, 0);
+  fix_checksum(b);
+  write_bytes(file("v0.mbmodel"), b);
+  EXPECT_LOAD_FAILS(file("v0.mbmodel"), "unsupported model format version 0 (this build reads versions 1 to 2)");
 }
 
 TEST_F(ModelFile, CorruptFieldsBehindAValidChecksumAreRejectedWithoutAllocating) {
@@ -279,7 +307,7 @@ TEST_F(ModelFile, CorruptFieldsBehindAValidChecksumAreRejectedWithoutAllocating)
   const std::size_t cell_at = 28 + books;
   std::size_t stumps_at = cell_at + 4;
   for (const auto& rects : model.rectangles) stumps_at += 4 + 16 * rects.size();
-  const std::size_t config_at = stumps_at + 4 + 24 * model.stumps.size();
+  const std::size_t config_at = stumps_at + 4 + 28 * model.stumps.size();
 
   const auto expect = [&](const std::string& name, const std::function<void(Bytes&)>& corrupt,
                           const std::string& problem) {
@@ -294,12 +322,13 @@ TEST_F(ModelFile, CorruptFieldsBehindAValidChecksumAreRejectedWithoutAllocating)
   expect("blob", [](Bytes& b) { put_le64(b, 20, ~std::uint64_t{0}); }, "codebook blob needs");
   expect("blob-short", [](Bytes& b) { put_le64(b, 20, 100); }, "embedded codebooks");
   expect("rects", [&](Bytes& b) { put_le32(b, cell_at + 4, 0xFFFFFFFFu); }, "4294967295 texton_words rectangles");
-  expect("stumps", [&](Bytes& b) { put_le32(b, stumps_at, 0x7FFFFFFFu); }, "2147483647 stumps of 24 bytes cannot fit");
+  expect("stumps", [&](Bytes& b) { put_le32(b, stumps_at, 0x7FFFFFFFu); }, "2147483647 stumps of 28 bytes cannot fit");
   expect("config", [&](Bytes& b) { put_le32(b, config_at, 0xFFFFFFF0u); }, "training_config needs 4294967280 bytes");
   expect("unused", [&](Bytes& b) { put_le32(b, config_at, 3); }, "unused bytes after the training_config");
   expect("representation", [&](Bytes& b) { put_le32(b, stumps_at + 4, 7); }, "stump 0 has representation 7");
   expect("channel", [&](Bytes& b) { put_le32(b, stumps_at + 4 + 8, 6); }, "invalid model: model: stump 0 reads texton_words channel 6 of 6");
   expect("cell", [&](Bytes& b) { put_le32(b, cell_at, 0); }, "invalid model: model: cell size 0");
+  expect("difference", [&](Bytes& b) { put_le32(b, stumps_at + 4 + 24, 2); }, "stump 0 has difference kind 2; it must be 0 or 1");
   expect("ab", [&](Bytes& b) {
     put_le32(b, stumps_at + 4 + 16, 0x7FFFFFFFu);  // a
     put_le32(b, stumps_at + 4 + 20, 1);            // b
@@ -437,8 +466,9 @@ TEST(ModelRandom, IsTheSameOnEveryPlatform) {
   EXPECT_EQ(std::bit_cast<std::uint32_t>(s.theta), 1056159332u);
   EXPECT_EQ(s.a, 64239);
   EXPECT_EQ(s.b, 54132);
+  EXPECT_FALSE(s.absolute);
   EXPECT_TRUE(r.x0 == 0 && r.y0 == -6 && r.x1 == 6 && r.y1 == -3);
-  EXPECT_EQ(model_hash(m), "2bf65f343ddff074") << "first stump " << static_cast<int>(s.representation) << " " << s.rectangle
+  EXPECT_EQ(model_hash(m), "78fa2d86e57204ad") << "first stump " << static_cast<int>(s.representation) << " " << s.rectangle
                                      << " " << s.channel << " " << std::bit_cast<std::uint32_t>(s.theta) << " " << s.a
                                      << " " << s.b << "; first rectangle " << r.x0 << " " << r.y0 << " " << r.x1
                                      << " " << r.y1;

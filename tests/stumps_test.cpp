@@ -12,6 +12,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 namespace matchboost {
 namespace {
 
@@ -32,7 +34,7 @@ cv::Mat shifted(const cv::Mat& image, int shift, std::uint64_t seed) {
 }
 
 // Random stumps: rectangles up to 10 units either way and up to 12 wide, so many hang
-// over the borders; thresholds around zero; a and b in about ±1.
+// over the borders; thresholds around zero; a and b in about ±1; half of them absolute.
 StumpsByRepresentation random_stumps(const RepresentationStack& stack, int per_representation, std::uint64_t seed) {
   testing::Random random(seed);
   StumpsByRepresentation stumps;
@@ -50,6 +52,8 @@ StumpsByRepresentation random_stumps(const RepresentationStack& stack, int per_r
       s.threshold = unit * static_cast<float>(random.uniform(-100, 100)) / 100.0f;
       s.a = static_cast<std::int32_t>(random.uniform(-65536, 65536));
       s.b = static_cast<std::int32_t>(random.uniform(-65536, 65536));
+      s.absolute = random.uniform(0, 1) == 1;
+      if (s.absolute) s.threshold = std::fabs(s.threshold);
       stumps[static_cast<std::size_t>(r)].push_back(s);
     }
   }
@@ -236,34 +240,42 @@ TEST(CostVolumeReference, OneStumpMatchesHandComputation) {
   s.threshold = 0.5f * static_cast<float>(a.texton_scale());
   s.a = 3 * 65536;
   s.b = -65536;
-  StumpsByRepresentation stumps;
-  stumps[static_cast<std::size_t>(Representation::texton_mean)].push_back(s);
-  const std::vector<CandidateOffset> candidates = stereo_candidates(0, 3);
-  const std::vector<std::int32_t> v = volume(a, b, stumps, candidates, 4);
-  const auto value = [&](const StackIntermediates& m, int x, int y) {
-    return static_cast<std::int64_t>(m.texton_values.plane(13)[static_cast<std::size_t>(y * 19 + x)]);
-  };
-  for (int y = 0; y < 11; ++y)
-    for (int x = 0; x < 19; ++x)
-      for (std::size_t c = 0; c < candidates.size(); ++c) {
-        const int x2 = x + candidates[c].dx;
-        std::int32_t expected = 0;
-        if (x2 >= 0) {
-          std::int64_t s1 = 0, s2 = 0, area = 0;
-          for (int dy = s.rect.y0; dy < s.rect.y1; ++dy)
-            for (int dx = s.rect.x0; dx < s.rect.x1; ++dx) {
-              // The common window: offsets inside the image at both positions.
-              if (y + dy < 0 || y + dy >= 11 || x + dx < 0 || x + dx >= 19 || x2 + dx < 0 || x2 + dx >= 19) continue;
-              s1 += value(m1, x + dx, y + dy);
-              s2 += value(m2, x2 + dx, y + dy);
-              ++area;
-            }
-          const bool fires = area > 0 && static_cast<float>(s1) - static_cast<float>(s2) > s.threshold * static_cast<float>(area);
-          expected = fires ? s.a + s.b : s.b;
+  for (const bool absolute : {false, true}) {
+    SCOPED_TRACE(absolute ? "absolute" : "signed");
+    s.absolute = absolute;
+    StumpsByRepresentation stumps;
+    stumps[static_cast<std::size_t>(Representation::texton_mean)].push_back(s);
+    const std::vector<CandidateOffset> candidates = stereo_candidates(0, 3);
+    const std::vector<std::int32_t> v = volume(a, b, stumps, candidates, 4);
+    const auto value = [&](const StackIntermediates& m, int x, int y) {
+      return static_cast<std::int64_t>(m.texton_values.plane(13)[static_cast<std::size_t>(y * 19 + x)]);
+    };
+    for (int y = 0; y < 11; ++y)
+      for (int x = 0; x < 19; ++x)
+        for (std::size_t c = 0; c < candidates.size(); ++c) {
+          const int x2 = x + candidates[c].dx;
+          std::int32_t expected = 0;
+          if (x2 >= 0) {
+            std::int64_t s1 = 0, s2 = 0, area = 0;
+            for (int dy = s.rect.y0; dy < s.rect.y1; ++dy)
+              for (int dx = s.rect.x0; dx < s.rect.x1; ++dx) {
+                // The common window: offsets inside the image at both
+                // positions.
+                if (y + dy < 0 || y + dy >= 11 || x + dx < 0 || x + dx >= 19 || x2 + dx < 0 || x2 + dx >= 19) continue;
+                s1 += value(m1, x + dx, y + dy);
+                s2 += value(m2, x2 + dx, y + dy);
+                ++area;
+              }
+            const float difference = static_cast<float>(s1) - static_cast<float>(s2);
+            const bool fires =
+                area > 0 && (absolute ? std::fabs(difference) : difference) > s.threshold * static_cast<float>(area);
+            expected = fires ? s.a + s.b : s.b;
+          }
+          ASSERT_EQ(v[(static_cast<std::size_t>(y * 19 + x)) * candidates.size() + c], expected)
+              << x << "," << y << "," << c;
         }
-        ASSERT_EQ(v[(static_cast<std::size_t>(y * 19 + x)) * candidates.size() + c], expected) << x << "," << y << "," << c;
-      }
+  }
 }
 
-}  // namespace
-}  // namespace matchboost
+} // namespace
+} // namespace matchboost

@@ -1,6 +1,7 @@
 // `matchboost eval`: a model (and, with --baselines, OpenCV's classical methods) run on
 // every pair of a dataset folder and scored against its ground truth (README "Evaluating").
 
+#include "host/crf/stereo_crf.hpp"
 #include "host/datasets/dataset.hpp"
 #include "host/datasets/scaling.hpp"
 #include "host/disparity.hpp"
@@ -10,6 +11,7 @@
 #include "host/volume_decisions.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
+#include "tools/crf_options.hpp"
 #include "tools/score_table.hpp"
 #include "tools/stereo_scoring.hpp"
 
@@ -39,6 +41,7 @@ struct EvalSettings {
   bool baselines = false;
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
   int flow_range = 8, flow_stride = 1;
+  std::optional<CrfParams> crf;  // stereo --crf: also score the regularised disparity
 };
 
 datasets::Task parse_task(const std::string& mode) {
@@ -124,7 +127,25 @@ class Evaluation {
     const std::vector<CandidateOffset> candidates = stereo_candidates(0, d_max);
     const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
     const StereoVolume volume{pair.first.cols, pair.first.rows, d_max + 1, 0, cost};
-    add_model_rows(table_, pair.name, volume, pair.disparity, pair.nonoccluded, elapsed_ms(start));
+    const double unary_ms = elapsed_ms(start);
+    add_model_rows(table_, pair.name, volume, pair.disparity, pair.nonoccluded, unary_ms);
+    if (s_.crf) {
+      // The planarity term's effect is the question the paper raises, so with planes on
+      // the CRF also runs without them on the same volume ("model_crf_flat").
+      const cv::Mat valid = inverse_match_valid(volume);
+      const auto regularised = [&](const char* method, const CrfParams& params) {
+        const auto crf_start = Clock::now();
+        const StereoCrfResult r = regularise_stereo(volume, pair.first, valid, params, matcher_.context());
+        add_disparity_row(table_, pair.name, method, r.disparity, pair.disparity, pair.nonoccluded,
+                          unary_ms + elapsed_ms(crf_start));
+      };
+      if (s_.crf->planarity) {
+        CrfParams flat = *s_.crf;
+        flat.planarity = false;
+        regularised("model_crf_flat", flat);
+      }
+      regularised("model_crf", *s_.crf);
+    }
     if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, pair.disparity, pair.nonoccluded);
   }
 
@@ -178,7 +199,8 @@ int run_eval(std::span<char* const> args) {
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
                         "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
                         "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
-                        "optical flow, or a thresholded colour difference.");
+                        "optical flow, or a thresholded colour difference. Stereo --crf adds the regularised\n"
+                        "disparity ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes).");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
@@ -194,6 +216,7 @@ int run_eval(std::span<char* const> args) {
   parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
   parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
   parser.option("json", "FILE", "", "also write the rows as JSON Lines");
+  add_crf_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
 
   EvalSettings s;
@@ -211,6 +234,11 @@ int run_eval(std::span<char* const> args) {
   if (parser.get("max-disparity") != "auto") {
     s.max_disparity = parser.get_int("max-disparity");
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
+  }
+  const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
+  if (crf_enabled(parser)) {
+    if (s.task != datasets::Task::stereo) throw cli::UsageError("eval: --crf is for --mode stereo");
+    s.crf = crf;
   }
   if (parser.is_set("cpu") && parser.is_set("fast-cpu")) throw cli::UsageError("eval: --cpu and --fast-cpu exclude each other");
 

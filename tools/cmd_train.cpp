@@ -66,6 +66,8 @@ int run_train(std::span<char* const> args) {
   parser.option("positives-per-pair", "N", "1000", "stereo/flow: positives drawn per pair (all, if fewer)");
   parser.option("negatives-per-positive", "N", "50", "stereo/flow: negatives per positive (paper: 50)");
   parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
+  parser.option("absolute", "F", "0", "share of drawn dimensions tested on |Phi1 - Phi2| instead of Phi1 - Phi2 (paper: the\n"
+                "alternative when systematic errors are alike in both images)");
   parser.option("near-negatives", "F", "0.5", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
@@ -95,6 +97,7 @@ int run_train(std::span<char* const> args) {
   config.sampling.negatives_per_positive = parser.get_int("negatives-per-positive");
   config.sampling.margin = parser.get_double("margin");
   config.sampling.near_fraction = parser.get_double("near-negatives");
+  config.boost.absolute_fraction = parser.get_double("absolute");
   config.sampling.near_band = parser.get_int("near-band");
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");

@@ -16,7 +16,7 @@ namespace {
 constexpr std::size_t kHeaderBytes = 20;
 constexpr std::size_t kChecksumBytes = 8;
 constexpr std::size_t kRectangleBytes = 16;
-constexpr std::size_t kStumpBytes = 24;
+constexpr std::size_t kStumpBytesV1 = 24, kStumpBytes = 28;
 
 std::string rect_text(const box::BoxRect& r) {
   return "[" + std::to_string(r.x0) + ", " + std::to_string(r.x1) + ") x [" + std::to_string(r.y0) + ", " +
@@ -149,6 +149,7 @@ std::vector<unsigned char> encode_model(const Model& model) {
     out.f32(s.theta);
     out.i32(s.a);
     out.i32(s.b);
+    out.u32(s.absolute ? 1u : 0u);
   }
   out.u32(static_cast<std::uint32_t>(model.training_config.size()));
   out.raw(std::span(reinterpret_cast<const unsigned char*>(model.training_config.data()), model.training_config.size()));
@@ -166,9 +167,11 @@ Model decode_model(std::span<const unsigned char> bytes, const std::string& sour
     throw std::runtime_error(source + ": truncated model file: " + std::to_string(bytes.size()) +
                              " bytes, shorter than the " + std::to_string(kHeaderBytes) + "-byte header");
   const std::uint32_t version = io::load_u32_le(bytes.data() + 8);
-  if (version != kModelFormatVersion)
+  if (version < kOldestModelFormatVersion || version > kModelFormatVersion)
     throw std::runtime_error(source + ": unsupported model format version " + std::to_string(version) +
-                             " (this build reads version " + std::to_string(kModelFormatVersion) + ")");
+                             " (this build reads versions " + std::to_string(kOldestModelFormatVersion) + " to " +
+                             std::to_string(kModelFormatVersion) + ")");
+  const std::size_t stump_bytes = version == 1 ? kStumpBytesV1 : kStumpBytes;
   const std::uint64_t payload_size = io::load_u64_le(bytes.data() + 12);
   const std::uint64_t framing = kHeaderBytes + kChecksumBytes;
   if (bytes.size() < framing)
@@ -202,10 +205,10 @@ Model decode_model(std::span<const unsigned char> bytes, const std::string& sour
       rect.y1 = static_cast<std::int32_t>(io::load_u32_le(d.data() + 12));
     }
   }
-  const std::uint32_t stumps = in.count(kStumpBytes, "stumps");
+  const std::uint32_t stumps = in.count(stump_bytes, "stumps");
   model.stumps.resize(stumps);
   for (std::uint32_t m = 0; m < stumps; ++m) {
-    const auto d = in.take(kStumpBytes, "stump");
+    const auto d = in.take(stump_bytes, "stump");
     Stump& s = model.stumps[m];
     const std::uint32_t rep = io::load_u32_le(d.data());
     if (rep >= static_cast<std::uint32_t>(kRepresentations))
@@ -216,6 +219,11 @@ Model decode_model(std::span<const unsigned char> bytes, const std::string& sour
     s.theta = std::bit_cast<float>(io::load_u32_le(d.data() + 12));
     s.a = static_cast<std::int32_t>(io::load_u32_le(d.data() + 16));
     s.b = static_cast<std::int32_t>(io::load_u32_le(d.data() + 20));
+    if (version >= 2) {
+      const std::uint32_t difference = io::load_u32_le(d.data() + 24);
+      if (difference > 1) in.fail("stump " + std::to_string(m) + " has difference kind " + std::to_string(difference) + "; it must be 0 or 1");
+      s.absolute = difference == 1;
+    }
   }
   const std::uint32_t config_bytes = in.u32("training_config length");
   const auto config = in.take(config_bytes, "training_config");

@@ -6,6 +6,11 @@
 //   H(I1, I2, x1, x2) = sum_m h_m,
 //   h = a * [ Phi^r(I1, x1)_i - Phi^r(I2, x2)_i > theta ] + b,
 //
+// or, for a stump marked `absolute`, the same test on |Phi^r(I1, x1)_i - Phi^r(I2, x2)_i|
+// (the paper: "if the likelihood of a systematic error is the same for both images, we
+// can alternatively use the absolute difference"; one such stump bounds a difference on
+// both sides, which takes two signed ones),
+//
 // where Phi^r(I, x)_i is the MEAN of channel i of one representation (Representation in
 // host/representation_stack.hpp) over rectangle r placed at x:
 //
@@ -46,6 +51,7 @@ struct Stump {
   float theta = 0.0f;           // threshold on the difference of means, real units (see above)
   std::int32_t a = 0;           // added when the test holds, fixed point (kStumpOne = 1.0)
   std::int32_t b = 0;           // always added, fixed point
+  bool absolute = false;        // test |Phi1 - Phi2| > theta instead of Phi1 - Phi2 > theta
 };
 
 struct Model {
@@ -89,12 +95,13 @@ std::uint32_t channel_count(const Model& model, Representation r);
 //    can never overflow.
 void validate(const Model& model);
 
-// Model file, version 1. All integers little-endian (signed ones two's complement),
+// Model file, version 2 (version 1, which has no difference field and only signed
+// stumps, is still read). All integers little-endian (signed ones two's complement),
 // floats IEEE-754 binary32 little-endian, whatever the host's byte order.
 //
 //   offset  size  field
 //   0       8     magic "MBMODEL\0"
-//   8       4     format version (1), uint32
+//   8       4     format version (2), uint32
 //   12      8     payload size P in bytes (everything between this header and the checksum), uint64
 //   20      P     payload:
 //                   8          codebook blob length B, uint64
@@ -105,8 +112,9 @@ void validate(const Model& model);
 //                     4        rectangle count R, uint32
 //                     16 * R   rectangles: x0, y0, x1, y1, int32 each
 //                   4          stump count S, uint32
-//                   24 * S     stumps: representation uint32, rectangle uint32, channel uint32,
-//                              theta float32, a int32, b int32
+//                   28 * S     stumps: representation uint32, rectangle uint32, channel uint32,
+//                              theta float32, a int32, b int32, difference uint32 (0 signed,
+//                              1 absolute; version 1: 24 bytes, no difference field)
 //                   4          training_config length T, uint32
 //                   T          training_config, UTF-8, no terminator
 //   20 + P  8     FNV-1a-64 (codebook::fnv1a64) of bytes [0, 20 + P): header and payload
@@ -114,7 +122,8 @@ void validate(const Model& model);
 // Every count is checked against the bytes left before anything is allocated for it,
 // and the decoded model must pass validate().
 inline constexpr char kModelMagic[8] = {'M', 'B', 'M', 'O', 'D', 'E', 'L', '\0'};
-inline constexpr std::uint32_t kModelFormatVersion = 1;
+inline constexpr std::uint32_t kModelFormatVersion = 2;
+inline constexpr std::uint32_t kOldestModelFormatVersion = 1;
 
 // The file's bytes; validates first (std::invalid_argument).
 std::vector<unsigned char> encode_model(const Model& model);

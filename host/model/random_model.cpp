@@ -3,6 +3,7 @@
 #include "host/codebook/splitmix64.hpp"
 
 #include <array>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -55,6 +56,7 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
   require(p.rectangles_per_representation >= 1, "rectangles_per_representation must be at least 1");
   require(p.max_offset_cells >= 0 && p.max_offset_pixels >= 0, "max offsets must not be negative");
   require(p.max_size_cells >= 1 && p.max_size_pixels >= 1, "max sizes must be at least 1");
+  require(p.absolute_fraction >= 0.0 && p.absolute_fraction <= 1.0, "absolute_fraction must lie in [0, 1]");
   // Corners must stay within validate()'s bound.
   require(p.max_offset_cells <= kMaxRectangleCoordinate / 2 && p.max_size_cells <= kMaxRectangleCoordinate / 2 &&
               p.max_offset_pixels <= kMaxRectangleCoordinate / 2 && p.max_size_pixels <= kMaxRectangleCoordinate / 2,
@@ -87,6 +89,8 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
     s.theta = uniform_symmetric(rng, r < kBagsOfWords ? 0.5 : 10.0);
     s.a = static_cast<std::int32_t>(uniform_int(rng, -bound, bound));
     s.b = static_cast<std::int32_t>(uniform_int(rng, -bound, bound));
+    s.absolute = rng.unit() < p.absolute_fraction;
+    if (s.absolute) s.theta = std::fabs(s.theta);  // a negative threshold on |difference| always holds
     model.stumps.push_back(s);
   }
 
@@ -96,7 +100,8 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
                           ", \"max_offset_cells\": " + std::to_string(p.max_offset_cells) +
                           ", \"max_size_cells\": " + std::to_string(p.max_size_cells) +
                           ", \"max_offset_pixels\": " + std::to_string(p.max_offset_pixels) +
-                          ", \"max_size_pixels\": " + std::to_string(p.max_size_pixels) + "}";
+                          ", \"max_size_pixels\": " + std::to_string(p.max_size_pixels) +
+                          ", \"absolute_fraction\": " + std::to_string(p.absolute_fraction) + "}";
   validate(model);
   return model;
 }

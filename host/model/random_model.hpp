@@ -24,6 +24,9 @@ struct RandomModelParams {
   int max_size_cells = 8;     // >= 1
   int max_offset_pixels = 24; // >= 0
   int max_size_pixels = 24;   // >= 1
+  // Share of stumps that test the absolute difference (so every evaluator is checked on
+  // both kinds).
+  double absolute_fraction = 0.5;  // in [0, 1]
 };
 
 // A valid model (validate()) over `codebooks` (the four bag-of-words vocabularies; they

@@ -27,6 +27,7 @@ struct BoostParams {
   int rounds = 5000;
   int dimensions_per_round = 16;
   int max_thresholds = 64;
+  double absolute_fraction = 0.0;  // share of drawn dimensions whose stump tests |Phi1 - Phi2|
   std::uint64_t seed = 1;
 };
 
@@ -40,6 +41,9 @@ struct BoostState {
 // The state before the first round: equal total weight per class, no stumps.
 BoostState initial_state(const TrainingSet& set);
 
+// A drawn dimension is absolute (model::Stump::absolute) with probability
+// absolute_fraction; with 0 the draws are those of a build without absolute stumps.
+//
 // Runs rounds state.stumps.size() .. params.rounds - 1. After each round calls
 // on_round(state) (progress, checkpoints); it returns false to stop early (the state is
 // then consistent and resumable).

@@ -57,6 +57,7 @@ std::string config_json(const TrainConfig& c) {
   j += ",\"rounds\":" + std::to_string(b.rounds);
   j += ",\"dimensions_per_round\":" + std::to_string(b.dimensions_per_round);
   j += ",\"max_thresholds\":" + std::to_string(b.max_thresholds);
+  j += ",\"absolute_fraction\":" + std::to_string(b.absolute_fraction);
   j += ",\"positives_per_pair\":" + std::to_string(s.positives_per_pair);
   j += ",\"negatives_per_positive\":" + std::to_string(s.negatives_per_positive);
   j += ",\"margin\":" + std::to_string(s.margin);

@@ -3,6 +3,7 @@
 #include "host/training/stump_fit.hpp"
 #include "kernels_ref/soft_assign.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace matchboost::training {
@@ -70,8 +71,9 @@ void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim
   if (values.size() != samples_.size()) throw std::invalid_argument("training: one value per sample expected");
   for_each_sample(rectangles, dim.representation, dim.rectangle, dim.channel,
                   [&](std::size_t i, int sum1, int sum2, int area, float unit) {
+                    const double difference = static_cast<double>(sum1) - static_cast<double>(sum2);
                     values[i] = area == 0 ? kAlwaysBelow
-                                          : static_cast<float>((static_cast<double>(sum1) - static_cast<double>(sum2)) /
+                                          : static_cast<float>((dim.absolute ? std::fabs(difference) : difference) /
                                                                (static_cast<double>(area) * static_cast<double>(unit)));
                   });
 }
@@ -81,7 +83,7 @@ void TrainingSet::stump_outputs(const RectangleSets& rectangles, const model::St
   if (out.size() != samples_.size()) throw std::invalid_argument("training: one output per sample expected");
   for_each_sample(rectangles, stump.representation, stump.rectangle, stump.channel,
                   [&](std::size_t i, int sum1, int sum2, int area, float unit) {
-                    out[i] = box::stump_value(sum1, sum2, area, stump.theta * unit, stump.a, stump.b);
+                    out[i] = box::stump_value(sum1, sum2, area, stump.theta * unit, stump.absolute, stump.a, stump.b);
                   });
 }
 

@@ -22,6 +22,7 @@ struct FeatureDimension {
   Representation representation = Representation::texton_mean;
   std::uint32_t rectangle = 0;
   std::uint32_t channel = 0;
+  bool absolute = false;  // the stump's test is on |Phi1 - Phi2|
 };
 
 using RectangleSets = std::array<std::vector<box::BoxRect>, kRepresentations>;

@@ -11,8 +11,9 @@
 // mean1 - mean2 > theta is evaluated as float(S1) - float(S2) > threshold * float(A),
 // threshold = theta in integral units: every operation is one correctly rounded IEEE
 // float operation (Vulkan requires that of conversion, subtraction and multiplication),
-// nothing can be fused, so every device and the reference get the same bit. An empty
-// common window (the rectangle misses the grid at one of the positions) gives b.
+// nothing can be fused, so every device and the reference get the same bit. An
+// absolute stump tests |float(S1) - float(S2)| instead (abs is exact). An empty common
+// window (the rectangle misses the grid at one of the positions) gives b.
 
 // The common window of r at grid positions p1 and p2, relative to the positions.
 MB_FUNC BoxRect common_window(int p1x, int p1y, int p2x, int p2y, BoxRect r, int width, int height) {
@@ -28,8 +29,14 @@ MB_FUNC bool window_is_empty(BoxRect w) {
   return w.x0 >= w.x1 || w.y0 >= w.y1;
 }
 
+// The difference the stump compares with its threshold, given the two box sums.
+MB_FUNC float stump_difference(int sum1, int sum2, bool absolute) {
+  const float difference = float(sum1) - float(sum2);
+  return absolute ? abs(difference) : difference;
+}
+
 // The stump's value given the two box sums over the common window of area `area`.
-MB_FUNC int stump_value(int sum1, int sum2, int area, float threshold, int a, int b) {
+MB_FUNC int stump_value(int sum1, int sum2, int area, float threshold, bool absolute, int a, int b) {
   if (area == 0) return b;
-  return (float(sum1) - float(sum2)) > threshold * float(area) ? a + b : b;
+  return stump_difference(sum1, sum2, absolute) > threshold * float(area) ? a + b : b;
 }
