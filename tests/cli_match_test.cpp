@@ -120,13 +120,13 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   EXPECT_EQ(io::read_image_unchanged(file("change/change.png")).size(), cv::Size(kWidth, kHeight));
 }
 
-TEST_F(MatchCommand, StereoCrfWritesRegularisedOutputsOnlyWhenAsked) {
+TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   const std::string common = "stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
                              " --fast-cpu --no-volume --min-disparity 0 --max-disparity 5 --out ";
   std::string log;
-  ASSERT_EQ(run(common + file("plain"), &log), 0) << log;
+  ASSERT_EQ(run(common + file("plain") + " --no-crf", &log), 0) << log;
   EXPECT_FALSE(fs::exists(file("plain/disparity_crf.pfm")));
-  ASSERT_EQ(run(common + file("crf") + " --crf --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
+  ASSERT_EQ(run(common + file("crf") + " --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
   EXPECT_NE(log.find("CRF (CPU reference): 2 mean-field iterations"), std::string::npos) << log;
   const cv::Mat disparity = io::read_pfm(file("crf/disparity_crf.pfm"));
   ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));

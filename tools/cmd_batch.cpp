@@ -84,7 +84,7 @@ int run_batch(std::span<char* const> args) {
   add_stereo_range_options(parser);
   add_flow_range_options(parser);
   add_scale_option(parser);
-  add_crf_options(parser);
+  add_crf_options(parser, false);
   parser.option("shard", "K/N", "", "take every N-th pair starting at K (0 <= K < N)");
   parser.option("shard-count", "N", "", "number of shards of a Kubernetes Indexed Job (its spec.completions)");
   cli::add_device_option(parser);
@@ -106,7 +106,7 @@ int run_batch(std::span<char* const> args) {
   options.out_dir = required_option(parser, "batch", "out", "DIR");
   options.output = output_settings_from_options(parser, "batch");
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
-  if (crf_enabled(parser)) {
+  if (crf_enabled(parser, false)) {
     if (options.spec.mode != "stereo") throw cli::UsageError("batch: --crf is for --mode stereo");
     options.output.crf = crf;
   }

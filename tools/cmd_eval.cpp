@@ -216,7 +216,7 @@ int run_eval(std::span<char* const> args) {
   parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
   parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
   parser.option("json", "FILE", "", "also write the rows as JSON Lines");
-  add_crf_options(parser);
+  add_crf_options(parser, false);
   if (!parser.parse(args, std::cout)) return 0;
 
   EvalSettings s;
@@ -236,7 +236,7 @@ int run_eval(std::span<char* const> args) {
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
   }
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
-  if (crf_enabled(parser)) {
+  if (crf_enabled(parser, false)) {
     if (s.task != datasets::Task::stereo) throw cli::UsageError("eval: --crf is for --mode stereo");
     s.crf = crf;
   }

@@ -55,19 +55,20 @@ int run_stereo(std::span<char* const> args) {
                         "Stereo matching: the cost of every left pixel x against right pixel x - d for d in\n"
                         "[min, max], then the winner-take-all disparity (sub-pixel) and the inverse-matching\n"
                         "validity mask. Writes cost.npy (H, W, D), cost.json, disparity.pfm, disparity.png\n"
-                        "(KITTI 16-bit, d * 256), valid.png and preview.png; with --crf also disparity_crf.pfm,\n"
-                        "confidence.png (255 x (1 - entropy of the marginals / log D)) and preview_crf.png.");
+                        "(KITTI 16-bit, d * 256), valid.png and preview.png; regularised by the CRF (the default;\n"
+                        "--no-crf for the unary alone) also disparity_crf.pfm, confidence.png (255 x (1 - entropy\n"
+                        "of the marginals / log D)) and preview_crf.png.");
   add_pair_options(parser);
   add_stereo_range_options(parser);
   parser.option("truth", "FILE", "", "ground-truth disparity PNG (8 or 16 bit, 0 unknown): print bad-pixel rates of the\n"
                 "model, StereoSGBM and StereoBM against it");
   parser.option("truth-scale", "K", "1", "disparity = --truth value / K, in pixels of the full-size images");
-  add_crf_options(parser);
+  add_crf_options(parser, true);
   if (!parser.parse(args, std::cout)) return 0;
   const MatchSpec spec = spec_from_options(parser, "stereo");
   OutputSettings settings = output_settings_from_options(parser, "stereo");
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
-  if (crf_enabled(parser)) settings.crf = crf;
+  if (crf_enabled(parser, true)) settings.crf = crf;
   const double truth_scale = parser.get_double("truth-scale");
   if (!(truth_scale > 0.0)) throw cli::UsageError("stereo: --truth-scale must be positive");
   // Read before the (long) matching, so that a bad file fails at once.

@@ -66,9 +66,9 @@ int run_train(std::span<char* const> args) {
   parser.option("positives-per-pair", "N", "1000", "stereo/flow: positives drawn per pair (all, if fewer)");
   parser.option("negatives-per-positive", "N", "50", "stereo/flow: negatives per positive (paper: 50)");
   parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
-  parser.option("absolute", "F", "0", "share of drawn dimensions tested on |Phi1 - Phi2| instead of Phi1 - Phi2 (paper: the\n"
+  parser.option("absolute", "F", "1", "share of drawn dimensions tested on |Phi1 - Phi2| instead of Phi1 - Phi2 (paper: the\n"
                 "alternative when systematic errors are alike in both images)");
-  parser.option("near-negatives", "F", "0.5", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
+  parser.option("near-negatives", "F", "0", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
   parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");

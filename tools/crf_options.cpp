@@ -4,6 +4,9 @@ namespace matchboost::tools {
 
 namespace {
 
+// Off: on the evaluation set the planes raised the regularised bad-2 rate (README).
+constexpr const char* kPlanarityDefault = "off";
+
 float positive(const cli::ArgParser& parser, const std::string& name) {
   const double v = parser.get_double(name);
   if (!(v > 0.0)) throw cli::UsageError("--" + name + " must be positive, got " + parser.get(name));
@@ -12,21 +15,24 @@ float positive(const cli::ArgParser& parser, const std::string& name) {
 
 }  // namespace
 
-void add_crf_options(cli::ArgParser& parser) {
+void add_crf_options(cli::ArgParser& parser, bool on_by_default) {
   const CrfParams d;
-  parser.flag("crf", "regularise with the fully connected CRF (writes disparity_crf.pfm, confidence.png, preview_crf.png)");
-  parser.flag("no-crf", "no regularisation (the default for now)");
+  parser.flag("crf", std::string("regularise with the fully connected CRF (writes disparity_crf.pfm, confidence.png, "
+                                 "preview_crf.png)") + (on_by_default ? " (the default)" : ""));
+  parser.flag("no-crf", std::string("no regularisation") + (on_by_default ? "" : " (the default)"));
   parser.option("crf-sigma-app", "S", std::to_string(static_cast<int>(d.sigma_app)), "CRF colour kernel width, 8-bit units");
   parser.option("crf-sigma-loc", "S", std::to_string(static_cast<int>(d.sigma_loc)), "CRF spatial kernel width, pixels");
   parser.option("crf-sigma-pln", "S", std::to_string(static_cast<int>(d.sigma_pln)), "CRF label-compatibility (plane) width, disparities");
   parser.option("crf-weight", "W", std::to_string(static_cast<int>(d.weight)), "CRF pairwise weight, in unary energy units (unary = 2 x cost)");
   parser.option("crf-iterations", "N", std::to_string(d.iterations), "CRF mean-field iterations at most (stops earlier once marginals move < 1e-3)");
-  parser.flag("crf-no-planarity", "CRF without local planes (plain Gaussian label compatibility)");
+  parser.option("crf-planarity", "on|off", kPlanarityDefault,
+                "CRF label compatibility around each pixel's RANSAC local plane (on) or around its own\n"
+                "disparity (off: plain Gaussian compatibility); see README for the measured effect");
 }
 
-bool crf_enabled(const cli::ArgParser& parser) {
+bool crf_enabled(const cli::ArgParser& parser, bool on_by_default) {
   if (parser.is_set("crf") && parser.is_set("no-crf")) throw cli::UsageError("--crf and --no-crf exclude each other");
-  return parser.is_set("crf");
+  return parser.is_set("crf") || (on_by_default && !parser.is_set("no-crf"));
 }
 
 CrfParams crf_params(const cli::ArgParser& parser) {
@@ -37,7 +43,9 @@ CrfParams crf_params(const cli::ArgParser& parser) {
   p.weight = positive(parser, "crf-weight");
   p.iterations = parser.get_int("crf-iterations");
   if (p.iterations < 0) throw cli::UsageError("--crf-iterations must be >= 0");
-  p.planarity = !parser.is_set("crf-no-planarity");
+  const std::string planarity = parser.get("crf-planarity");
+  if (planarity != "on" && planarity != "off") throw cli::UsageError("--crf-planarity is on or off, got '" + planarity + "'");
+  p.planarity = planarity == "on";
   return p;
 }
 

@@ -6,10 +6,11 @@
 
 namespace matchboost::tools {
 
-void add_crf_options(cli::ArgParser& parser);
-// True for --crf, false for --no-crf or neither (the default for now: off until a
-// trained model shows it helps); UsageError for both.
-bool crf_enabled(const cli::ArgParser& parser);
+// `on_by_default`: whether the command regularises without --crf (stereo does; batch and
+// eval, whose users ask for the raw volume or the unary scores first, do not).
+void add_crf_options(cli::ArgParser& parser, bool on_by_default);
+// --crf: true, --no-crf: false, neither: on_by_default; UsageError for both.
+bool crf_enabled(const cli::ArgParser& parser, bool on_by_default);
 // UsageError for non-positive widths or weights or a negative iteration count.
 CrfParams crf_params(const cli::ArgParser& parser);
 

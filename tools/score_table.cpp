@@ -13,7 +13,7 @@ namespace matchboost::tools {
 
 namespace {
 
-constexpr int kPairWidth = 28, kMethodWidth = 10, kValueWidth = 9;
+constexpr int kPairWidth = 28, kMethodWidth = 14, kValueWidth = 9;  // methods up to "model_crf_flat"
 
 }  // namespace
 

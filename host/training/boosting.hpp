@@ -27,7 +27,10 @@ struct BoostParams {
   int rounds = 5000;
   int dimensions_per_round = 16;
   int max_thresholds = 64;
-  double absolute_fraction = 0.0;  // share of drawn dimensions whose stump tests |Phi1 - Phi2|
+  // Share of drawn dimensions whose stump tests |Phi1 - Phi2|. All of them by default:
+  // on Middlebury (assets/README.md) absolute stumps lowered the unary bad-2 rate from 31 %
+  // to 23 % at 500 rounds.
+  double absolute_fraction = 1.0;
   std::uint64_t seed = 1;
 };
 

@@ -8,13 +8,11 @@
 //    standard metric counts as wrong, while disparities within it (sub-pixel ground
 //    truth rounds to the positive by up to 0.5 px, and a shift of 1-2 px changes 4 x
 //    4-cell bag-of-words rectangles very little) are neither class.
-//    A fraction `near_fraction` of the negatives are near misses, d within margin +
-//    near_band of the truth; the rest are uniform over [0, d_max]. Winner-take-all
-//    compares the true disparity with every other one of the same pixel, and its hard
-//    competitors are the neighbours, whose rectangles overlap the true one's: uniform
-//    negatives alone are mostly far, easy ones (a 2-12 px band is about 15% of a
-//    third-size Middlebury range), so the classifier would see few of the answers it
-//    must rank below the truth.
+//    Optionally a fraction `near_fraction` of the negatives are near misses, d within
+//    margin + near_band of the truth, the rest uniform over [0, d_max]. Winner-take-all
+//    ranks the truth against the neighbouring disparities, which uniform negatives rarely
+//    are, so near misses looked promising; measured on Middlebury they did not change the
+//    bad-2 rate (assets/README.md), so the default is the paper's uniform sampling.
 //  * flow: positives (x, x + round(f_gt)); negatives (x, x + f) with |f - f_gt| >
 //    margin (Euclidean), f in [-range, range]^2: near misses within margin + near_band
 //    of round(f_gt) per component, the rest uniform.
@@ -40,7 +38,7 @@ struct SamplingParams {
   int positives_per_pair = 1000;   // stereo, flow: at most this many positives per pair (all if fewer)
   int negatives_per_positive = 50; // stereo, flow (paper: 50x as many negatives)
   double margin = 2.0;             // stereo, flow: a negative is farther than this from the truth, pixels
-  double near_fraction = 0.5;      // stereo, flow: share of negatives drawn as near misses
+  double near_fraction = 0.0;      // stereo, flow: share of negatives drawn as near misses (measured: no gain)
   int near_band = 10;              // stereo, flow: near misses lie within margin + near_band, pixels
   int flow_range = 16;             // flow: negatives' flow components lie in [-range, range]
   int change_per_pair = 20000;     // change: at most this many pixels per pair, either class
