@@ -51,3 +51,6 @@ matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo"
 matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
 matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)
+# The device row of the same stage, checked against the reference, validation on.
+matchboost_cli_test(bench_crf_vulkan_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"vulkan\".*\"argmax_differ_not_tie\":"
+  bench --json --validation --stages crf --cv-crop 64x48 --crf-labels 8 --crf-iterations 1)

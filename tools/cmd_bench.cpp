@@ -36,7 +36,7 @@ int run_bench(std::span<char* const> args) {
                         "            --cv-stumps stumps over --cv-disparities disparities (stump evaluations/s);\n"
                         "  crf       mean-field iterations of the stereo CRF on the --cv-crop with an absolute-\n"
                         "            difference volume of --crf-labels disparities, without and with planarity\n"
-                        "            (ms per iteration, pixel-labels/s; CPU reference only so far);\n"
+                        "            (ms per iteration, pixel-labels/s; the plane fit runs on the CPU on both paths);\n"
                         "  endtoend  a stereo pair as `matchboost stereo` computes it, on the --cv-crop: both\n"
                         "            representation stacks, the cost volume (--cv-disparities, --cv-stumps) and\n"
                         "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths.\n"
@@ -116,7 +116,7 @@ int run_bench(std::span<char* const> args) {
     for (BenchRow& row : bench_cost_volume(context, left(crop).clone(), right(crop).clone(), config, cost_volume))
       rows.push_back(std::move(row));
   if (run_crf)
-    for (BenchRow& row : bench_crf(left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
+    for (BenchRow& row : bench_crf(context, left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
   if (run_end_to_end) {
     const EndToEndBenchOptions end_to_end{cost_volume.disparities, cost_volume.stumps, parser.get("device"),
                                           parser.is_set("validation")};

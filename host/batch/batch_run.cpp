@@ -227,7 +227,7 @@ class BatchRun {
     clear_pair_folder(folder, every_output_name());
     write_match_outputs(folder, options_.spec, options_.output,
                         {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
-                         options_.scale},
+                         options_.scale, matcher.context()},
                         job.first, cost);
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }
