@@ -70,9 +70,14 @@ void expect_identical(const Model& a, const Model& b) {
     EXPECT_EQ(x.dims, y.dims);
     EXPECT_EQ(std::bit_cast<std::uint32_t>(x.sigma), std::bit_cast<std::uint32_t>(y.sigma));
     ASSERT_EQ(x.dim_scale.size(), y.dim_scale.size());
-    EXPECT_EQ(std::memcmp(x.dim_scale.data(), y.dim_scale.data(), x.dim_scale.size() * sizeof(float)), 0);
+    // memcmp on the null data() of an empty vector is undefined (UBSan reports it).
+    if (!x.dim_scale.empty()) {
+      EXPECT_EQ(std::memcmp(x.dim_scale.data(), y.dim_scale.data(), x.dim_scale.size() * sizeof(float)), 0);
+    }
     ASSERT_EQ(x.centres.size(), y.centres.size());
-    EXPECT_EQ(std::memcmp(x.centres.data(), y.centres.data(), x.centres.size() * sizeof(float)), 0);
+    if (!x.centres.empty()) {
+      EXPECT_EQ(std::memcmp(x.centres.data(), y.centres.data(), x.centres.size() * sizeof(float)), 0);
+    }
   }
   EXPECT_EQ(a.cell, b.cell);
   for (std::size_t r = 0; r < a.rectangles.size(); ++r) {

@@ -15,9 +15,10 @@ double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_c
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Bit for bit (NaN where a candidate leaves the image compares equal to NaN).
+// Bit for bit (NaN where a candidate leaves the image compares equal to NaN); memcmp
+// only on non-empty data (it is undefined on an empty vector's null data()).
 bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
 
 }  // namespace
