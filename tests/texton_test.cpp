@@ -8,8 +8,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <latch>
 #include <string>
 #include <stdexcept>
+#include <thread>
+#include <vector>
 
 namespace matchboost::features {
 namespace {
@@ -37,6 +40,28 @@ TEST(Texton, OutputShape) {
   EXPECT_EQ(d.height, 23);
   EXPECT_EQ(d.dims, kTextonDims);
   EXPECT_EQ(d.data.size(), 37u * 23u * 17u);
+}
+
+// Threads whose texton responses are this process's first Lab conversions (CTest runs
+// each test in its own process), released at once, as batch preparation threads are:
+// each gets the single-threaded result. Under the sanitizer build LeakSanitizer also
+// checks that OpenCV's lazily built Lab tables were built once (see
+// build_opencv_lab_tables_once in texton.cpp).
+TEST(Texton, ConcurrentFirstCallsAgreeWithASerialCall) {
+  cv::Mat image(19, 29, CV_8UC3);
+  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
+  constexpr int kThreads = 4;
+  std::vector<DescriptorImage> results(kThreads);
+  std::latch start(kThreads);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t)
+    threads.emplace_back([&, t] {
+      start.arrive_and_wait();
+      results[static_cast<std::size_t>(t)] = texton_responses(image);
+    });
+  for (std::thread& t : threads) t.join();
+  const DescriptorImage serial = texton_responses(image);
+  for (const DescriptorImage& r : results) EXPECT_EQ(r.data, serial.data);
 }
 
 // A constant image: every Gaussian equals the constant's Lab value, every derivative and

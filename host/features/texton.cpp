@@ -59,6 +59,24 @@ void store(const cv::Mat& response, int channel, int y0, int d, DescriptorImage&
   }
 }
 
+// OpenCV 4.6 builds the lookup tables of cvtColor(..., COLOR_BGR2Lab) on first use
+// behind an unsynchronised `static bool initialized` (imgproc/src/color_lab.cpp,
+// initLabTabs; fixed in OpenCV 4.9 by opencv/opencv#24581). Threads that make their
+// first Lab conversion at the same time (batch preparation threads, one image each) race:
+// each builds its own copy of the tables, overwriting the shared pointers, and every copy
+// but the last is lost (4.7 MB each, reported by LeakSanitizer as a leak from
+// cv::fastMalloc). A function-local static is initialised exactly once while any other
+// caller waits ([stmt.dcl]/4), so the first conversion always runs alone.
+void build_opencv_lab_tables_once() {
+  static const bool built = [] {
+    const cv::Mat pixel(1, 1, CV_32FC3, cv::Scalar::all(0.5));
+    cv::Mat lab;
+    cv::cvtColor(pixel, lab, cv::COLOR_BGR2Lab);
+    return true;
+  }();
+  static_cast<void>(built);
+}
+
 }  // namespace
 
 TextonKernels texton_kernels(float sigma, float radius_in_sigmas) {
@@ -106,6 +124,7 @@ DescriptorImage texton_responses(const cv::Mat& bgr8, const TextonParams& params
 
   cv::Mat bgr_unit, lab, lightness;
   bgr8.convertTo(bgr_unit, CV_32F, 1.0 / 255.0);  // float Lab conversion expects [0, 1]
+  build_opencv_lab_tables_once();
   cv::cvtColor(bgr_unit, lab, cv::COLOR_BGR2Lab);
   cv::extractChannel(lab, lightness, 0);
 
