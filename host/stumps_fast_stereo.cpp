@@ -7,6 +7,11 @@
 #include <limits>
 #include <vector>
 
+// The vector helpers of the crop runs take and return 256-bit vectors, which in the
+// baseline ISA draws GCC's ABI note (reported at the end of the file, so it cannot be
+// scoped); they are always inlined, so no vector crosses a call.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace matchboost {
 
 namespace {
@@ -16,10 +21,14 @@ constexpr std::size_t kStumpBlock = 32; // stumps whose tables are built before 
 
 using f32x8 = float __attribute__((vector_size(32)));
 using u32x8 = std::uint32_t __attribute__((vector_size(32)));
+using i32x8 = std::int32_t __attribute__((vector_size(32)));
 constexpr std::size_t kVectorLanes = sizeof(u32x8) / sizeof(std::uint32_t);
 constexpr int kLanes = static_cast<int>(kVectorLanes);
 
 constexpr float kMasked = std::numeric_limits<float>::quiet_NaN();
+// Entries either side of the crop tables' x2 range: a vector of candidates that
+// straddles the end of a run reads up to 7 of them (masked).
+constexpr int kCropPad = kLanes;
 
 // One stump in one row: its rectangle cropped to the rows both positions share.
 struct StumpRow {
@@ -30,12 +39,23 @@ struct StumpRow {
   int last_pixel = -1;       // [first_pixel, last_pixel], empty when last < first
 };
 
+// One stump's tables for the candidates a border crops (see add_cropped_candidates):
+// left2, left_threshold and right2 are indexed by kCropPad + width - 1 - x2, shift1 and
+// shift2 by candidate and place in the cell.
+struct CropTables {
+  float* left2;             // x2 cropped on the left: float(image 2's sum over [0, p2x + x1)), NaN if empty
+  float* left_threshold;    // ... and threshold * area of that window
+  std::uint32_t* right2;    // column sum of image 2 at p2x + x0
+  std::uint32_t* shift1;    // column sum of image 1 at p1x - p2x
+  std::uint32_t* shift2;    // column sum of image 2 at gw - (p1x - p2x)
+};
+
 // Tables of a block of stumps for one row. r2 holds image 2's box sums reversed and
 // padded so that candidate k of pixel x reads r2[origin - x + k], the sum at
 // x2 = x - d_min - k (so r2[j] is x2 = origin - d_min - j), NaN outside the image: the
 // candidates of a pixel read ascending memory.
 struct BlockTables {
-  int width = 0, r2_len = 0, origin = 0;
+  int width = 0, r2_len = 0, origin = 0, zero2 = 0;  // r2[zero2]: x2 = 0
   std::vector<StumpRow> rows;
   std::vector<float> f1, r2, thresholds;
   std::vector<std::uint32_t> a;
@@ -46,8 +66,10 @@ struct BlockTables {
     width = w;
     const int before = std::max(0, -d_min);  // lets r2 start at index 0 for d_min < 0
     origin = w - 1 + d_min + before;
-    r2_len = w + d_min + before + padded_candidates;
-    if (r2_len < origin + padded_candidates) r2_len = origin + padded_candidates;
+    zero2 = origin - d_min;
+    // Every x2 of the image has an entry (the pixel sums are written whole), and so has
+    // every candidate of every pixel.
+    r2_len = std::max({w + d_min + before + padded_candidates, origin + padded_candidates, zero2 + 1});
   }
 };
 
@@ -115,14 +137,22 @@ void column_sums(std::span<const std::uint32_t> plane, int gw, int grid_row, con
   for (int c = 0; c <= gw; ++c) columns[c] = bottom[c] - top[c];
 }
 
-// float(box sum) of the rectangle at every pixel of a row, NaN where it is cropped.
-// column_of[x] = x / cell.
-void pixel_sums(const std::uint32_t* columns, const StumpRow& row, int width, const int* column_of, float* out) {
+// float(box sum) of the rectangle at every pixel x of a row, NaN where it is cropped,
+// written to out[step * x] (step -1: image 2's reversed table).
+void pixel_sums(const std::uint32_t* columns, const StumpRow& row, int width, int cell, float* out, std::ptrdiff_t step) {
   const box::BoxRect& r = row.spec->rect;
-  std::fill(out, out + width, kMasked);
-  for (int x = row.first_pixel; x <= row.last_pixel; ++x) {
-    const int p = column_of[x];
-    out[x] = static_cast<float>(box::box_sum_from_corners(0u, columns[p + r.x0], 0u, columns[p + r.x1]));
+  const int first = std::min(width, row.first_pixel), last = row.last_pixel;
+  for (int x = 0; x < first; ++x) out[step * x] = kMasked;
+  for (int x = std::max(first, last + 1); x < width; ++x) out[step * x] = kMasked;
+  if (cell == 1) {
+    for (int x = first; x <= last; ++x)
+      out[step * x] = static_cast<float>(box::box_sum_from_corners(0u, columns[x + r.x0], 0u, columns[x + r.x1]));
+    return;
+  }
+  for (int x = first; x <= last;) {  // one sum per grid column, copied to its pixels
+    const int p = x / cell;
+    const float v = static_cast<float>(box::box_sum_from_corners(0u, columns[p + r.x0], 0u, columns[p + r.x1]));
+    for (const int end = std::min(last + 1, (p + 1) * cell); x < end; ++x) out[step * x] = v;
   }
 }
 
@@ -159,22 +189,81 @@ struct RowGeometry {
   const int* column_of;  // x / cell
 };
 
+// The lanes of the vector of candidates [base, base + 8) that lie in [lo, hi).
+[[gnu::always_inline]] inline u32x8 lane_mask(int base, int lo, int hi) {
+  const i32x8 k = i32x8{0, 1, 2, 3, 4, 5, 6, 7} + base;
+  const i32x8 low = {lo, lo, lo, lo, lo, lo, lo, lo}, high = {hi, hi, hi, hi, hi, hi, hi, hi};
+  return reinterpret_cast<u32x8>((k >= low) & (k < high));
+}
+
+[[gnu::always_inline]] inline u32x8 broadcast(std::uint32_t v) { return u32x8{v, v, v, v, v, v, v, v}; }
+[[gnu::always_inline]] inline f32x8 broadcast(float v) { return f32x8{v, v, v, v, v, v, v, v}; }
+
+template <typename T>
+[[gnu::always_inline]] inline T load(const void* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+// The test of a vector of candidates (float(S1) - float(S2), |.| by clearing the sign
+// for an absolute stump, > threshold), as a lane mask.
+[[gnu::always_inline]] inline u32x8 fires(f32x8 f1, f32x8 f2, u32x8 magnitude, f32x8 threshold) {
+  const f32x8 difference = reinterpret_cast<f32x8>(reinterpret_cast<u32x8>(f1 - f2) & magnitude);
+  return reinterpret_cast<u32x8>(difference > threshold);
+}
+
+[[gnu::always_inline]] inline f32x8 to_float(u32x8 sums) {
+  return __builtin_convertvector(reinterpret_cast<i32x8>(sums), f32x8);  // float(int(.)), as the reference
+}
+
+// One pixel's candidates [lo, hi) whose x2 the left border crops while x is uncropped
+// on the right (see add_cropped_candidates): the sum at x over columns
+// [p1x - p2x, p1x + x1) is end1 - shift1[k], image 2's sum left2[k], the threshold
+// left_threshold[k] (which depend on x2 alone; NaN where the window is empty). lo < hi;
+// the vectors read at most 7 entries beyond the run either side.
+[[gnu::always_inline]] inline void left_crop_run(const CropTables& c, std::ptrdiff_t reversed, std::ptrdiff_t shifted,
+                                                 std::uint32_t end1, u32x8 magnitude, u32x8 a, int lo, int hi,
+                                                 std::uint32_t* out) {
+  const u32x8 end = broadcast(end1);
+  for (int k = lo & ~(kLanes - 1); k < hi; k += kLanes) {
+    const f32x8 f1 = to_float(end - load<u32x8>(c.shift1 + shifted + k));
+    const u32x8 hit = fires(f1, load<f32x8>(c.left2 + reversed + k), magnitude, load<f32x8>(c.left_threshold + reversed + k));
+    u32x8 acc = load<u32x8>(out + k);
+    acc += hit & lane_mask(k, lo, hi) & a;
+    std::memcpy(out + k, &acc, sizeof(acc));
+  }
+}
+
+// One pixel's candidates [lo, hi) where x is cropped by the right border and x2 is
+// not: the window [x0, gw - p1x), so image 1's sum is fixed (f1) and image 2's is
+// shift2[k] - right2[k], the columns [p2x + x0, gw - (p1x - p2x)).
+[[gnu::always_inline]] inline void right_crop_run(const CropTables& c, std::ptrdiff_t reversed, std::ptrdiff_t shifted,
+                                                  float f1, float threshold, u32x8 magnitude, u32x8 a, int lo, int hi,
+                                                  std::uint32_t* out) {
+  const f32x8 v1 = broadcast(f1), t = broadcast(threshold);
+  for (int k = lo & ~(kLanes - 1); k < hi; k += kLanes) {
+    const f32x8 f2 = to_float(load<u32x8>(c.shift2 + shifted + k) - load<u32x8>(c.right2 + reversed + k));
+    u32x8 acc = load<u32x8>(out + k);
+    acc += fires(v1, f2, magnitude, t) & lane_mask(k, lo, hi) & a;
+    std::memcpy(out + k, &acc, sizeof(acc));
+  }
+}
+
 // Adds a for every candidate of the row whose window the tables masked (a rectangle
 // cropped at x or at x2) and where the stump fires. Two crops cover almost all of them
-// and have closed forms (p_lo..p_hi: the grid columns where the rectangle is uncropped;
-// for them the reference's common_window reduces as stated); the rest, which needs
-// d < 0 or a crop at both positions, takes the reference's rule directly.
-void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const std::uint32_t* c2, const RowGeometry& g,
-                            int padded, std::uint32_t* tile) {
+// and run as vectors over contiguous candidates (p_lo..p_hi: the grid columns where the
+// rectangle is uncropped; for them the reference's common_window reduces as stated);
+// the rest, which needs d < 0 or a crop at both positions, takes the reference's rule
+// one candidate at a time.
+[[gnu::always_inline]] inline void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1,
+                                                          const std::uint32_t* c2, const CropTables& crop,
+                                                          const RowGeometry& g, int padded, std::uint32_t* tile) {
   const box::BoxRect& r = row.spec->rect;
   const int first = row.first_pixel, last = row.last_pixel, height = row.y1 - row.y0;
-  const auto a = static_cast<std::uint32_t>(row.spec->a);
-  const float threshold = row.spec->threshold;
+  const u32x8 a = broadcast(static_cast<std::uint32_t>(row.spec->a));
+  const u32x8 magnitude = broadcast(row.spec->absolute ? 0x7fffffffu : 0xffffffffu);
   const int* column_of = g.column_of;
-  const bool absolute = row.spec->absolute;
-  const auto column_sum = [](const std::uint32_t* columns, int c0, int c1_) {
-    return box::box_sum_from_corners(0u, columns[c0], 0u, columns[c1_]);
-  };
   // Pixels with a masked candidate: x outside [first, last], or some x2 in
   // [x - d_max, x - d_min] outside it. The others the tables covered entirely.
   const int d_max = g.d_min + g.candidates - 1;
@@ -186,48 +275,75 @@ void add_cropped_candidates(const StumpRow& row, const std::uint32_t* c1, const 
     std::uint32_t* out = tile + static_cast<std::ptrdiff_t>(x) * padded;
     const int p1x = column_of[x];
     // Candidate k reads x2 = x - d_min - k; k_of(x2) inverts that. Inside: x2 in [0, width).
-    const auto k_of = [&](int x2) { return x - g.d_min - x2; };
-    const int inside_lo = std::max(0, k_of(g.width - 1)), inside_hi = std::min(g.candidates, k_of(0) + 1);
-    const auto clip = [&](int lo, int hi, auto&& each) {
-      for (int k = std::max(lo, inside_lo); k < std::min(hi, inside_hi); ++k) each(k, x - g.d_min - k);
-    };
-    const auto exact = [&](int k, int x2) {
-      out[k] += exact_fired(row, c1, c2, p1x, g.p1y, column_of[x2], g.gw, g.gh);
-    };
-    // Left crop at x2 only (x2 left of the uncropped columns, p2x <= p1x, p1x uncropped
-    // on the right): window [-p2x, r.x1), boxes [p1x - p2x, p1x + r.x1) and [0, p2x + r.x1).
-    const auto left_crop = [&](int k, int x2) {
-      const int p2x = column_of[x2];
-      if (p2x + r.x1 <= 0) return;  // empty window
-      const int s1 = column_sum(c1, p1x - p2x, p1x + r.x1), s2 = column_sum(c2, 0, p2x + r.x1);
-      if (box::stump_difference(s1, s2, absolute) > threshold * static_cast<float>((p2x + r.x1) * height)) out[k] += a;
+    const int k_of0 = x - g.d_min;  // k_of(0)
+    const int inside_lo = std::max(0, k_of0 - (g.width - 1)), inside_hi = std::min(g.candidates, k_of0 + 1);
+    const auto exact = [&](int lo, int hi) {
+      for (int k = std::max(lo, inside_lo); k < std::min(hi, inside_hi); ++k)
+        out[k] += exact_fired(row, c1, c2, p1x, g.p1y, column_of[x - g.d_min - k], g.gw, g.gh);
     };
     if (last < first) {  // no uncropped column at all
-      clip(0, g.candidates, exact);
+      exact(0, g.candidates);
       continue;
     }
     const int cell_end = std::min(g.width - 1, p1x * g.cell + g.cell - 1);  // last pixel with p2x == p1x
-    if (x >= first && x <= last) {
-      clip(0, k_of(last), exact);                        // x2 right of the uncropped columns (d < 0)
-      clip(k_of(first) + 1, g.candidates, left_crop);    // x2 left of them
-    } else if (x > last) {
-      // Right crop at x only (p_lo <= p2x <= p1x): window [r.x0, gw - p1x), boxes
-      // [p1x + r.x0, gw) and [p2x + r.x0, p2x + gw - p1x).
-      clip(0, k_of(cell_end), exact);
-      clip(k_of(first) + 1, g.candidates, exact);
+    // The crop tables' entry of candidate 0: reversed by x2, shifted by the pixel's place in its cell.
+    const std::ptrdiff_t reversed = kCropPad + g.width - 1 - k_of0;
+    const std::ptrdiff_t shifted = g.cell - 1 - (x - p1x * g.cell);
+    if (x <= last) {
+      // d < 0: x2 right of the uncropped columns, or (x cropped) right of x's column.
+      exact(0, k_of0 - (x >= first ? last : cell_end));
+      // Left crop at x2 (p2x < p_lo, p2x <= p1x <= p_hi): window [-p2x, x1), boxes
+      // [p1x - p2x, p1x + x1) and [0, p2x + x1).
+      const int lo = std::max(inside_lo, k_of0 - std::min(first - 1, cell_end));
+      if (p1x + r.x1 > 0 && lo < inside_hi)  // else every window is empty (p2x + x1 <= p1x + x1 <= 0)
+        left_crop_run(crop, reversed, shifted, c1[p1x + r.x1], magnitude, a, lo, inside_hi, out);
+    } else {
+      exact(0, k_of0 - cell_end);        // d < 0 beyond x's column
+      exact(k_of0 - first + 1, g.candidates);  // x2 cropped too (left of the uncropped columns)
+      // Right crop at x only (p_lo <= p2x <= p1x): window [x0, gw - p1x), boxes
+      // [p1x + x0, gw) and [p2x + x0, p2x + gw - p1x).
       const int w1 = g.gw - p1x;
       if (r.x0 >= w1) continue;  // empty window
-      const int s1 = column_sum(c1, p1x + r.x0, g.gw);
-      const float t = threshold * static_cast<float>((w1 - r.x0) * height);
-      clip(k_of(cell_end), k_of(first) + 1, [&](int k, int x2) {
-        const int p2x = column_of[x2];
-        if (box::stump_difference(s1, column_sum(c2, p2x + r.x0, p2x + w1), absolute) > t) out[k] += a;
-      });
-    } else {
-      clip(0, k_of(cell_end), exact);                    // x2 right of x's column (d < 0)
-      clip(k_of(cell_end), g.candidates, left_crop);     // p2x <= p1x < p_lo
+      const float f1 = static_cast<float>(box::box_sum_from_corners(0u, c1[p1x + r.x0], 0u, c1[g.gw]));
+      const float t = row.spec->threshold * static_cast<float>((w1 - r.x0) * height);
+      const int lo = std::max(inside_lo, k_of0 - cell_end), hi = std::min(inside_hi, k_of0 - first + 1);
+      if (lo < hi) right_crop_run(crop, reversed, shifted, f1, t, magnitude, a, lo, hi, out);
     }
   }
+}
+
+// The same loops compiled twice, like passes.
+[[gnu::target("avx2")]] void cropped_avx2(const StumpRow& row, const std::uint32_t* c1, const std::uint32_t* c2,
+                                          const CropTables& crop, const RowGeometry& g, int padded, std::uint32_t* tile) {
+  add_cropped_candidates(row, c1, c2, crop, g, padded, tile);
+}
+void cropped_baseline(const StumpRow& row, const std::uint32_t* c1, const std::uint32_t* c2, const CropTables& crop,
+                      const RowGeometry& g, int padded, std::uint32_t* tile) {
+  add_cropped_candidates(row, c1, c2, crop, g, padded, tile);
+}
+
+// A stump's crop tables in a row (see left_crop_run, right_crop_run). `shifts[i]` is
+// p1x - p2x of candidate i - (cell - 1 - residue) of a pixel whose place in its cell is
+// `residue` (it depends on d - residue alone), clamped to the grid.
+void crop_tables(const StumpRow& row, const std::uint32_t* c1, const std::uint32_t* c2, const RowGeometry& g,
+                 const int* shifts, int shift_count, CropTables& crop) {
+  for (int i = 0; i < shift_count; ++i) {
+    crop.shift1[i] = c1[shifts[i]];
+    crop.shift2[i] = c2[g.gw - shifts[i]];
+  }
+  const int first = row.first_pixel, last = row.last_pixel;
+  if (last < first) return;
+  const box::BoxRect& r = row.spec->rect;
+  const int height = row.y1 - row.y0;
+  const auto reversed = [&](int x2) { return static_cast<std::ptrdiff_t>(kCropPad + g.width - 1 - x2); };
+  for (int x2 = 0; x2 < first; ++x2) {  // x2 cropped on the left: window [-p2x, x1)
+    const int w = g.column_of[x2] + r.x1;
+    crop.left2[reversed(x2)] = w > 0 ? static_cast<float>(box::box_sum_from_corners(0u, c2[0], 0u, c2[w])) : kMasked;
+    crop.left_threshold[reversed(x2)] = row.spec->threshold * static_cast<float>(w * height);
+  }
+  // x2 uncropped, read by right-cropped pixels x > last: x2 >= x - d_max > last - d_max.
+  for (int x2 = std::max(first, last + 1 - std::max(0, g.d_min + g.candidates - 1)); x2 < g.width; ++x2)
+    crop.right2[reversed(x2)] = c2[std::clamp(g.column_of[x2] + r.x0, 0, g.gw)];
 }
 
 }  // namespace
@@ -251,27 +367,44 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
   std::uint32_t sum_b = 0;  // every candidate inside the image gets every stump's b
   for (const StumpSpec& s : stumps) sum_b += static_cast<std::uint32_t>(s.b);
 
+  // p1x - p2x of the candidates, by (candidate + cell - 1 - place in the cell): see crop_tables.
+  const int shift_len = padded + cell;
+  std::vector<int> shifts(static_cast<std::size_t>(shift_len));
+  for (int i = 0; i < shift_len; ++i) {
+    const int m = d_min + i - (cell - 1);  // d - place in the cell
+    const int e = m > 0 ? (m + cell - 1) / cell : 0;  // ceil(m / cell); p1x - p2x < 0 is never read
+    shifts[static_cast<std::size_t>(i)] = std::min(e, gw);
+  }
+
   const int workers = static_cast<int>(std::min<unsigned>(worker_count(), static_cast<unsigned>(std::max(1, row_end - row_begin))));
   parallel_for(0, workers, [&](std::ptrdiff_t worker) {
     const int lo = row_begin + (row_end - row_begin) * static_cast<int>(worker) / workers;
     const int hi = row_begin + (row_end - row_begin) * (static_cast<int>(worker) + 1) / workers;
     BlockTables t;
     t.prepare(width, d_min, padded);
+    const auto columns = static_cast<std::size_t>(gw + 1), crop_len = static_cast<std::size_t>(width + 2 * kCropPad);
     t.rows.resize(kStumpBlock);
     t.f1.resize(kStumpBlock * static_cast<std::size_t>(width));
-    t.r2.resize(kStumpBlock * static_cast<std::size_t>(t.r2_len));
+    t.r2.assign(kStumpBlock * static_cast<std::size_t>(t.r2_len), kMasked);  // beyond the image: NaN for good
     t.thresholds.resize(kStumpBlock);
     t.a.resize(kStumpBlock);
     t.magnitude.resize(kStumpBlock);
-    t.columns1.resize(kStumpBlock * static_cast<std::size_t>(gw + 1));
-    t.columns2.resize(kStumpBlock * static_cast<std::size_t>(gw + 1));
-    std::vector<float> sums2(static_cast<std::size_t>(width));
+    t.columns1.resize(kStumpBlock * columns);
+    t.columns2.resize(kStumpBlock * columns);
+    std::vector<float> left2(kStumpBlock * crop_len), left_threshold(kStumpBlock * crop_len);
+    std::vector<std::uint32_t> right2(kStumpBlock * crop_len), shift1(kStumpBlock * static_cast<std::size_t>(shift_len)),
+        shift2(kStumpBlock * static_cast<std::size_t>(shift_len));
+    std::vector<CropTables> crops(kStumpBlock);
+    for (std::size_t k = 0; k < kStumpBlock; ++k)
+      crops[k] = {left2.data() + k * crop_len, left_threshold.data() + k * crop_len, right2.data() + k * crop_len,
+                  shift1.data() + k * static_cast<std::size_t>(shift_len), shift2.data() + k * static_cast<std::size_t>(shift_len)};
     std::vector<int> column_of(static_cast<std::size_t>(width));  // x / cell, without a division per use
     for (int x = 0; x < width; ++x) column_of[static_cast<std::size_t>(x)] = x / cell;
     std::vector<std::uint32_t> tile(static_cast<std::size_t>(width) * static_cast<std::size_t>(padded));
 
     for (int y = lo; y < hi; ++y) {
       const int p1y = y / cell;
+      const RowGeometry geometry{width, gw, gh, cell, p1y, d_min, n, column_of.data()};
       std::fill(tile.begin(), tile.end(), 0u);
       for (std::size_t block = 0; block < stumps.size(); block += kStumpBlock) {
         int count = 0;
@@ -279,18 +412,14 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
           StumpRow& row = t.rows[static_cast<std::size_t>(count)];
           if (!stump_row(stumps[i], p1y, gw, gh, width, cell, row)) continue;  // only b in this row
           const auto k = static_cast<std::size_t>(count++);
-          std::uint32_t* c1 = t.columns1.data() + k * static_cast<std::size_t>(gw + 1);
-          std::uint32_t* c2 = t.columns2.data() + k * static_cast<std::size_t>(gw + 1);
+          std::uint32_t* c1 = t.columns1.data() + k * columns;
+          std::uint32_t* c2 = t.columns2.data() + k * columns;
           column_sums(planes.image1->plane(static_cast<int>(stumps[i].channel)), gw, p1y, row, c1);
           column_sums(planes.image2->plane(static_cast<int>(stumps[i].channel)), gw, p1y, row, c2);
-          pixel_sums(c1, row, width, column_of.data(), t.f1.data() + k * static_cast<std::size_t>(width));
-          // r2[j] is x2 = origin - d_min - j: NaN, then the row reversed, then NaN.
-          float* r2 = t.r2.data() + k * static_cast<std::size_t>(t.r2_len);
-          const int last = t.origin - d_min;  // index of x2 = 0
-          std::fill(r2, r2 + t.r2_len, kMasked);
-          pixel_sums(c2, row, width, column_of.data(), sums2.data());
-          for (int x2 = std::max(0, last - t.r2_len + 1); x2 <= std::min(width - 1, last); ++x2)
-            r2[last - x2] = sums2[static_cast<std::size_t>(x2)];
+          pixel_sums(c1, row, width, cell, t.f1.data() + k * static_cast<std::size_t>(width), 1);
+          // r2[j] is x2 = zero2 - j: NaN, then the row reversed, then NaN.
+          pixel_sums(c2, row, width, cell, t.r2.data() + k * static_cast<std::size_t>(t.r2_len) + t.zero2, -1);
+          crop_tables(row, c1, c2, geometry, shifts.data(), shift_len, crops[k]);
           t.thresholds[k] = row.threshold;
           t.a[k] = static_cast<std::uint32_t>(stumps[i].a);
           t.magnitude[k] = stumps[i].absolute ? 0x7fffffffu : 0xffffffffu;
@@ -302,11 +431,14 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
           passes_baseline(t, count, padded, tile.data());
 
         // Candidates the tables masked: a cropped rectangle at x or at x2.
-        for (int k = 0; k < count; ++k)
-          add_cropped_candidates(t.rows[static_cast<std::size_t>(k)],
-                                 t.columns1.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(gw + 1),
-                                 t.columns2.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(gw + 1),
-                                 RowGeometry{width, gw, gh, cell, p1y, d_min, n, column_of.data()}, padded, tile.data());
+        for (std::size_t k = 0; k < static_cast<std::size_t>(count); ++k) {
+          const std::uint32_t* c1 = t.columns1.data() + k * columns;
+          const std::uint32_t* c2 = t.columns2.data() + k * columns;
+          if (avx2)
+            cropped_avx2(t.rows[k], c1, c2, crops[k], geometry, padded, tile.data());
+          else
+            cropped_baseline(t.rows[k], c1, c2, crops[k], geometry, padded, tile.data());
+        }
       }
       std::int32_t* out = acc.data() + static_cast<std::size_t>(y - row_begin) * static_cast<std::size_t>(width) *
                                            static_cast<std::size_t>(n);

@@ -206,6 +206,50 @@ TEST(CostVolumeFastCpu, StereoKernelsMatchReferenceOnWideRanges) {
     }
 }
 
+// The vectorised border crops of the stereo path (x2 cropped by the left border, x by
+// the right one) against the reference: rectangles from far left of the pixel to far
+// right of it and from one column to wider than the image, on odd widths, for cell 1
+// (texton_mean) and cell 4 (bags of words), signed and absolute, with candidate ranges
+// that start below 0, end beyond the image, and do not fill the last vector.
+TEST(CostVolumeFastCpu, CroppedCandidatesMatchReferenceAtBothBorders) {
+  for (const auto& [width, height] : {std::pair{61, 19}, std::pair{45, 13}}) {
+    const Pair pair = make_pair(width, height, 4);
+    const RepresentationStack a(pair.left, pair.config, StackPath::cpu_reference);
+    const RepresentationStack b(pair.right, pair.config, StackPath::cpu_reference);
+    StumpsByRepresentation stumps = random_stumps(a, 80, 31);
+    for (int r = 0; r < kRepresentations; ++r) {
+      const bool pixels = static_cast<Representation>(r) == Representation::texton_mean;
+      const std::vector<int> starts = pixels ? std::vector<int>{-70, -31, -24, -9, -1, 0, 2, 17, 40, 59}
+                                             : std::vector<int>{-17, -8, -5, -1, 0, 1, 6, 11, 15};
+      const std::vector<int> sizes = pixels ? std::vector<int>{1, 3, 12, 24, 50, 130} : std::vector<int>{1, 2, 5, 8, 20};
+      auto& list = stumps[static_cast<std::size_t>(r)];
+      for (std::size_t i = 0; i < list.size(); ++i) {  // every start with every size, in turn
+        list[i].rect.x0 = starts[i % starts.size()];
+        list[i].rect.x1 = list[i].rect.x0 + sizes[(i / starts.size()) % sizes.size()];
+        list[i].absolute = (i / 2) % 2 == 1;
+        if (list[i].absolute) list[i].threshold = std::fabs(list[i].threshold);
+      }
+    }
+    for (const auto& [d_min, d_max] : {std::pair{0, 63}, std::pair{-5, 40}, std::pair{-3, 70}, std::pair{1, 13}})
+      for (int r = 0; r < kRepresentations; ++r) {
+        const auto rep = static_cast<Representation>(r);
+        const RepresentationPair planes{&a.host_integral(rep), &b.host_integral(rep),
+                                        rep == Representation::texton_mean ? 1 : a.cell()};
+        const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
+        const std::size_t size = static_cast<std::size_t>(height) * static_cast<std::size_t>(width) * candidates.size();
+        std::vector<std::int32_t> reference(size, -3), best(size, -3), baseline(size, -3);
+        const auto& list = stumps[static_cast<std::size_t>(r)];
+        accumulate_stumps_ref(planes, width, height, list, candidates, 0, height, reference);
+        accumulate_stumps_fast(planes, width, height, list, candidates, 0, height, best, FastCpuKernel::best);
+        accumulate_stumps_fast(planes, width, height, list, candidates, 0, height, baseline, FastCpuKernel::baseline);
+        SCOPED_TRACE(std::to_string(width) + " wide, " + std::string(representation_name(rep)) + " d " +
+                     std::to_string(d_min) + ".." + std::to_string(d_max));
+        EXPECT_EQ(best, reference);
+        EXPECT_EQ(baseline, reference);
+      }
+  }
+}
+
 // Without a stump that can fire (a = 0), every inside candidate scores sum of b.
 TEST_F(CostVolumeEquivalence, StumpFreeModelScoresSumOfB) {
   const Pair pair = make_pair(21, 13, 2);
