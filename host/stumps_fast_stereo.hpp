@@ -8,9 +8,12 @@
 //  * a branch-free compare-select-add then runs over contiguous disparities, the
 //    accumulators of one pixel held in vector registers while a block of stumps
 //    streams past (NaN never passes the test);
-//  * the candidates a NaN masked are evaluated one by one with the reference's rule
-//    for cropped windows (stump.inc), from per-row column sums.
-// The hot loop is compiled for AVX2 and for the baseline ISA, chosen at run time.
+//  * the candidates a NaN masked follow the reference's rule for cropped windows
+//    (stump.inc), from per-row column sums: where only x2 is cropped by the left
+//    border, or only x by the right one (nearly all of them), as vectors over
+//    contiguous disparities from small per-stump tables; the rest (d < 0 beyond the
+//    pixel's cell, both positions cropped) one by one.
+// The vector loops are compiled for AVX2 and for the baseline ISA, chosen at run time.
 
 #include "host/cpu_dispatch.hpp"
 #include "kernels_ref/stumps.hpp"
