@@ -50,6 +50,9 @@ matchboost_cli_test(batch_manifest_and_dataset 2 "batch: give one of --manifest 
 matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo" batch --dataset d --mode flow --model m --out o --crf)
 matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
+matchboost_cli_test(train_rectangle_help 0 "--rect-offset-cells N.*default: 8.*--rect-size-px N.*default: 24" train --help)
+matchboost_cli_test(train_bad_rectangle_size 2 "rectangle offsets must be at least 0 and sizes at least 1"
+  train --data d --out m --rect-size-px 0)
 matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)
 # The device row of the same stage, checked against the reference, validation on.
 matchboost_cli_test(bench_crf_vulkan_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"vulkan\".*\"argmax_differ_not_tie\":"

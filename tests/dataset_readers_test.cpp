@@ -86,6 +86,37 @@ TEST_F(DatasetReaders, Middlebury2006SizeVariantsDivideTheirOwnFactor) {
   }
 }
 
+TEST_F(DatasetReaders, SecondViewSwapsAndMirrorsImagesAndReadsTheSecondDisparity) {
+  const fs::path scene = dir("ThirdSize/Cloth1");
+  image(scene / "view1.png", 10);
+  image(scene / "view5.png", 20);
+  grey(scene / "disp1.png", [](int x, int) { return 3 * x; });
+  grey(scene / "disp5.png", [](int x, int y) { return x == 1 ? 0 : 3 * (x + 1 + 10 * y); });
+  const PairEntry entry = list_pairs(scene.parent_path().string(), Task::stereo).at(0);
+  const std::optional<PairEntry> view = second_view(entry);
+  ASSERT_TRUE(view.has_value());
+  EXPECT_EQ(view->name, "Cloth1_second_view");
+  const GroundTruthPair first = load_pair(entry, Task::stereo);
+  const GroundTruthPair second = load_pair(*view, Task::stereo);
+  EXPECT_EQ(second.first_path, first.second_path);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const int mirror_x = kW - 1 - x;
+      EXPECT_EQ(second.first.at<cv::Vec3b>(y, x), first.second.at<cv::Vec3b>(y, mirror_x));
+      EXPECT_EQ(second.second.at<cv::Vec3b>(y, x), first.first.at<cv::Vec3b>(y, mirror_x));
+      const float d = second.disparity.at<float>(y, x);
+      if (mirror_x == 1) EXPECT_TRUE(std::isnan(d)) << x << "," << y;
+      else EXPECT_FLOAT_EQ(d, static_cast<float>(mirror_x + 1 + 10 * y)) << x << "," << y;
+    }
+  // Seen twice from the second camera, the pair is the first view again.
+  const GroundTruthPair back = load_pair(*second_view(*view), Task::stereo);
+  EXPECT_EQ(cv::norm(back.first, first.first, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(back.disparity, first.disparity, cv::NORM_INF), 0.0);
+
+  std::filesystem::remove(scene / "disp5.png");
+  EXPECT_FALSE(second_view(list_pairs(scene.parent_path().string(), Task::stereo).at(0)).has_value());
+}
+
 TEST_F(DatasetReaders, MiddleburyV2ReadsScaleRangeAndMaskAndPaletteTruth) {
   const fs::path scene = dir("middlebury_v2/tsukuba");
   image(scene / "imL.png", 10);

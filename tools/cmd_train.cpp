@@ -72,7 +72,15 @@ int run_train(std::span<char* const> args) {
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
   parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");
+  parser.flag("second-views", "stereo: also train on every pair seen from its second camera, mirrored, where the\n"
+              "dataset has that view's disparity (Middlebury 2005/2006 disp5.png)");
   parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
+  // The paper leaves the rectangles' extent open; these bound the random draw (see
+  // host/model/random_model.hpp): a corner offset from the pixel and a size per axis.
+  parser.option("rect-offset-cells", "N", "8", "bags of words: rectangle corners within N cells of the pixel's cell");
+  parser.option("rect-size-cells", "N", "8", "bags of words: rectangle sides of 1 to N cells");
+  parser.option("rect-offset-px", "N", "24", "texton_mean: rectangle corners within N pixels of the pixel");
+  parser.option("rect-size-px", "N", "24", "texton_mean: rectangle sides of 1 to N pixels");
   parser.option("seed", "S", "1", "seed of rectangles, samples and feature draws");
   if (!parser.parse(args, std::cout)) return 0;
 
@@ -102,17 +110,32 @@ int run_train(std::span<char* const> args) {
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");
   config.rectangles.rectangles_per_representation = parser.get_int("rectangles");
+  config.rectangles.max_offset_cells = parser.get_int("rect-offset-cells");
+  config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
+  config.rectangles.max_offset_pixels = parser.get_int("rect-offset-px");
+  config.rectangles.max_size_pixels = parser.get_int("rect-size-px");
+  if (config.rectangles.max_offset_cells < 0 || config.rectangles.max_offset_pixels < 0 ||
+      config.rectangles.max_size_cells < 1 || config.rectangles.max_size_pixels < 1)
+    throw cli::UsageError("train: rectangle offsets must be at least 0 and sizes at least 1");
   if (config.boost.rounds < 1 || config.boost.dimensions_per_round < 1 || config.boost.max_thresholds < 1 ||
       config.rectangles.rectangles_per_representation < 1)
     throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
-  config.data = parser.get("data") + " at scale " + parser.get("scale");
+  config.data = parser.get("data") + " at scale " + parser.get("scale") +
+                (parser.is_set("second-views") ? ", with second views" : "");
 
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   std::vector<datasets::GroundTruthPair> pairs;
+  const bool second_views = parser.is_set("second-views");
+  if (second_views && config.task != datasets::Task::stereo)
+    throw cli::UsageError("train: --second-views is for --mode stereo");
   for (const std::string& folder : folders)
-    for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task))
+    for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task)) {
       pairs.push_back(datasets::load_pair(e, config.task, scale));
+      if (!second_views) continue;
+      if (const std::optional<datasets::PairEntry> view = datasets::second_view(e))
+        pairs.push_back(datasets::load_pair(*view, config.task, scale));
+    }
   std::printf("train: %zu %s pairs from %s (scale %s)\n", pairs.size(), parser.get("mode").c_str(),
               parser.get("data").c_str(), parser.get("scale").c_str());
   std::vector<codebook::Codebook> codebooks;

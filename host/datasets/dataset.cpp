@@ -102,7 +102,21 @@ std::vector<PairEntry> list_pairs(const std::string& root, Task task) {
   return pairs;
 }
 
-GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale) {
+std::optional<PairEntry> second_view(const PairEntry& entry) {
+  if (entry.second_truth_path.empty()) return std::nullopt;
+  PairEntry view = entry;
+  view.name = entry.name + "_second_view";
+  std::swap(view.first_path, view.second_path);
+  view.truth_path = entry.second_truth_path;
+  view.second_truth_path = entry.truth_path;
+  view.extra_paths.clear();  // masks belong to the first view
+  view.mirrored = !entry.mirrored;
+  return view;
+}
+
+namespace {
+
+GroundTruthPair read_and_scale(const PairEntry& entry, Task task, double scale) {
   const auto layout = std::find_if(std::begin(kLayouts), std::end(kLayouts), [&](const Layout* l) { return entry.layout == l->name; });
   if (layout == std::end(kLayouts)) throw std::invalid_argument("unknown dataset layout '" + entry.layout + "'");
   if ((*layout)->task != task)
@@ -119,6 +133,26 @@ GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale) {
   if (task == Task::stereo) pair.disparity = scale_disparity(pair.disparity, size);
   if (task == Task::flow) pair.flow = scale_flow(pair.flow, size);
   if (task == Task::change) pair.change = scale_labels(pair.change, size, kChangeUnknown);
+  return pair;
+}
+
+void mirror_left_right(GroundTruthPair& pair) {
+  for (cv::Mat* m : {&pair.first, &pair.second, &pair.disparity, &pair.nonoccluded})
+    if (!m->empty()) {
+      cv::Mat mirrored;
+      cv::flip(*m, mirrored, 1);
+      *m = mirrored;
+    }
+}
+
+}  // namespace
+
+GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale) {
+  GroundTruthPair pair = read_and_scale(entry, task, scale);
+  if (entry.mirrored) {
+    if (task != Task::stereo) throw std::invalid_argument(entry.first_path + ": only stereo pairs can be read mirrored");
+    mirror_left_right(pair);
+  }
   return pair;
 }
 

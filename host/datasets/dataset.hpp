@@ -40,11 +40,23 @@ struct PairEntry {
   std::vector<std::string> extra_paths;  // layout-specific (masks, ROI, ...)
   double truth_divisor = 1.0;  // stored ground-truth value / truth_divisor = pixels at stored size
   int max_disparity = 0;       // stereo: the largest disparity at stored size, where the dataset says (0: it does not)
+  // Stereo: the second image's own disparity map, where the layout has one (Middlebury
+  // 2005/2006 disp5.png); it makes second_view() possible.
+  std::string second_truth_path;
+  // Read mirrored left-right (images, truth and masks); second_view() sets it.
+  bool mirrored = false;
 };
 
 // Every pair under `root` (a dataset folder or a folder of them), recognised by layout,
 // sorted by name. Throws std::runtime_error naming `root` when it holds none of `task`.
 std::vector<PairEntry> list_pairs(const std::string& root, Task task);
+
+// The pair seen from its second camera, as a pair of the same form: the second image
+// becomes the reference, and both images and the second view's disparity are mirrored
+// left-right, so that matches again lie at x2 = x1 - d with d >= 0 (a right-view
+// disparity maps x_r to x_r + d; mirroring turns that into x - d). It doubles the scenes
+// a stereo training set sees. nullopt where the entry has no second_truth_path.
+std::optional<PairEntry> second_view(const PairEntry& entry);
 
 // Reads and decodes one pair, images and ground truth resized by `scale` (1 = as stored;
 // disparities and flow vectors are multiplied by it; see scaling.hpp for how). Throws

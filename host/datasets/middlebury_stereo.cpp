@@ -1,5 +1,6 @@
 // The Middlebury stereo layouts (vision.middlebury.edu/stereo/data):
-//  * 2005/2006 scenes: view1.png (left), view5.png (right), disp1.png, 8-bit, 0 unknown,
+//  * 2005/2006 scenes: view1.png (left), view5.png (right), disp1.png (and disp5.png, the
+//    right view's, where present), 8-bit, 0 unknown,
 //    disparity = value / 3 in ThirdSize, / 2 in HalfSize, / 1 in FullSize folders;
 //  * the v2 evaluation set (tsukuba, venus, teddy, cones): imL.png, imR.png,
 //    groundtruth.png = disparity * scale, info.txt (line 1 the scale, line 2 the largest
@@ -41,6 +42,7 @@ bool list_2006(const fs::path& folder, const std::string& base, std::vector<Pair
   if (!is_file(folder / "view1.png") || !is_file(folder / "view5.png") || !is_file(folder / "disp1.png")) return false;
   PairEntry e = make_entry(kMiddlebury2006, base, folder / "view1.png", folder / "view5.png", folder / "disp1.png");
   e.truth_divisor = size_variant_divisor(folder);
+  if (is_file(folder / "disp5.png")) e.second_truth_path = (folder / "disp5.png").string();
   out.push_back(std::move(e));
   return true;
 }
