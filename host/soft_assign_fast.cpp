@@ -9,14 +9,13 @@ namespace matchboost {
 
 namespace {
 
-constexpr int kLanes = BlockedCentres::kWordLanes;
 constexpr std::size_t kLaneCount = BlockedCentres::kWordLanes;
 constexpr int kBlocksInFlight = 4;  // independent accumulator chains: hides the add latency
 
 using f32x8 = float __attribute__((vector_size(kLaneCount * sizeof(float))));
 
 // Squared distances of descriptor x to the words of `count` consecutive blocks starting
-// at `first`, written to d (count * kLanes floats). Per lane: the reference's loop.
+// at `first`, written to d (count * kLaneCount floats). Per lane: the reference's loop.
 template <std::size_t Count>
 [[gnu::always_inline]] inline void block_distances(const float* x, const BlockedCentres& c, int first, float* d) {
   f32x8 sum[Count];
@@ -39,8 +38,8 @@ template <std::size_t Count>
 [[gnu::always_inline]] inline void all_distances(const float* x, const BlockedCentres& c, float* d) {
   int b = 0;
   for (; b + kBlocksInFlight <= c.blocks; b += kBlocksInFlight)
-    block_distances<static_cast<std::size_t>(kBlocksInFlight)>(x, c, b, d + b * kLanes);
-  for (; b < c.blocks; ++b) block_distances<1>(x, c, b, d + b * kLanes);
+    block_distances<static_cast<std::size_t>(kBlocksInFlight)>(x, c, b, d + static_cast<std::size_t>(b) * kLaneCount);
+  for (; b < c.blocks; ++b) block_distances<1>(x, c, b, d + static_cast<std::size_t>(b) * kLaneCount);
 }
 
 [[gnu::target("avx2")]] void all_distances_avx2(const float* x, const BlockedCentres& c, float* d) {

@@ -238,7 +238,7 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
   EXPECT_NE(log.find("not a readable image"), std::string::npos) << log;
   const std::string record = read_text(file("ds/ThirdSize_Scene0/done.json"));
   EXPECT_NE(record.find("\"scale\":0.5"), std::string::npos) << record;
-  EXPECT_NE(record.find("\"crf\":{\"sigma_app\":10,\"sigma_loc\":10,\"sigma_pln\":1,\"weight\":2,\"iterations\":1"),
+  EXPECT_NE(record.find("\"crf\":{\"sigma_app\":10,\"sigma_loc\":10,\"sigma_pln\":1,\"weight\":8,\"iterations\":1"),
             std::string::npos)
       << record;
   EXPECT_NE(record.find("disparity_crf.pfm"), std::string::npos) << record;

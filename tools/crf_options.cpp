@@ -6,6 +6,10 @@ namespace {
 
 // Off: on the evaluation set the planes raised the regularised bad-2 rate (README).
 constexpr const char* kPlanarityDefault = "off";
+// The commands' pairwise weight, above CrfParams' 2: chosen on the held-out Middlebury
+// 2001 pair (bull) with the shipped stereo model, where bad-2 fell from 2.7 % at 2 to
+// 1.9 % at 8 and stayed there at 16 and 32 (assets/README.md).
+constexpr int kWeightDefault = 8;
 
 float positive(const cli::ArgParser& parser, const std::string& name) {
   const double v = parser.get_double(name);
@@ -23,7 +27,7 @@ void add_crf_options(cli::ArgParser& parser, bool on_by_default) {
   parser.option("crf-sigma-app", "S", std::to_string(static_cast<int>(d.sigma_app)), "CRF colour kernel width, 8-bit units");
   parser.option("crf-sigma-loc", "S", std::to_string(static_cast<int>(d.sigma_loc)), "CRF spatial kernel width, pixels");
   parser.option("crf-sigma-pln", "S", std::to_string(static_cast<int>(d.sigma_pln)), "CRF label-compatibility (plane) width, disparities");
-  parser.option("crf-weight", "W", std::to_string(static_cast<int>(d.weight)), "CRF pairwise weight, in unary energy units (unary = 2 x cost)");
+  parser.option("crf-weight", "W", std::to_string(kWeightDefault), "CRF pairwise weight, in unary energy units (unary = 2 x cost)");
   parser.option("crf-iterations", "N", std::to_string(d.iterations), "CRF mean-field iterations at most (stops earlier once marginals move < 1e-3)");
   parser.option("crf-planarity", "on|off", kPlanarityDefault,
                 "CRF label compatibility around each pixel's RANSAC local plane (on) or around its own\n"
