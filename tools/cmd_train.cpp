@@ -77,10 +77,13 @@ int run_train(std::span<char* const> args) {
   parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
   // The paper leaves the rectangles' extent open; these bound the random draw (see
   // host/model/random_model.hpp): a corner offset from the pixel and a size per axis.
-  parser.option("rect-offset-cells", "N", "8", "bags of words: rectangle corners within N cells of the pixel's cell");
-  parser.option("rect-size-cells", "N", "8", "bags of words: rectangle sides of 1 to N cells");
-  parser.option("rect-offset-px", "N", "24", "texton_mean: rectangle corners within N pixels of the pixel");
-  parser.option("rect-size-px", "N", "24", "texton_mean: rectangle sides of 1 to N pixels");
+  const model::RandomModelParams bounds;
+  parser.option("rect-offset-cells", "N", std::to_string(bounds.max_offset_cells),
+                "bags of words: rectangle corners within N cells of the pixel's cell");
+  parser.option("rect-size-cells", "N", std::to_string(bounds.max_size_cells), "bags of words: rectangle sides of 1 to N cells");
+  parser.option("rect-offset-px", "N", std::to_string(bounds.max_offset_pixels),
+                "texton_mean: rectangle corners within N pixels of the pixel");
+  parser.option("rect-size-px", "N", std::to_string(bounds.max_size_pixels), "texton_mean: rectangle sides of 1 to N pixels");
   parser.option("seed", "S", "1", "seed of rectangles, samples and feature draws");
   if (!parser.parse(args, std::cout)) return 0;
 
@@ -120,8 +123,7 @@ int run_train(std::span<char* const> args) {
   if (config.boost.rounds < 1 || config.boost.dimensions_per_round < 1 || config.boost.max_thresholds < 1 ||
       config.rectangles.rectangles_per_representation < 1)
     throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
-  config.data = parser.get("data") + " at scale " + parser.get("scale") +
-                (parser.is_set("second-views") ? ", with second views" : "");
+
 
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
@@ -129,6 +131,7 @@ int run_train(std::span<char* const> args) {
   const bool second_views = parser.is_set("second-views");
   if (second_views && config.task != datasets::Task::stereo)
     throw cli::UsageError("train: --second-views is for --mode stereo");
+  config.data = parser.get("data") + " at scale " + parser.get("scale") + (second_views ? ", with second views" : "");
   for (const std::string& folder : folders)
     for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task)) {
       pairs.push_back(datasets::load_pair(e, config.task, scale));
