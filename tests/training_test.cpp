@@ -9,8 +9,8 @@
 #include "host/training/match_samples.hpp"
 #include "host/training/stump_fit.hpp"
 #include "host/training/trainer.hpp"
-#include "stack_fixtures.hpp"
 #include "temp_folder.hpp"
+#include "training_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,6 +20,8 @@
 namespace matchboost {
 namespace {
 
+using testing::shifted_pair;
+using testing::TinyTraining;
 using training::fit_stump;
 
 TEST(StumpFit, FindsTheSeparatingThresholdOfOneDimensionalData) {
@@ -59,19 +61,6 @@ TEST(StumpFit, ConstantValuesGiveNoSplit) {
   EXPECT_FALSE(fit_stump(values, labels, weights).valid);
 }
 
-// A left image and its right view at constant disparity d: right(x) = left(x + d), so
-// left x matches right x - d; the right view's last d columns are new texture. Known disparity everywhere the match exists.
-datasets::GroundTruthPair shifted_pair(int width, int height, int d, std::uint64_t seed) {
-  const cv::Mat wide = testing::textured_image(width + d, height, seed);
-  datasets::GroundTruthPair p;
-  p.name = "shift" + std::to_string(d) + "_" + std::to_string(seed);
-  p.first = wide(cv::Rect(0, 0, width, height)).clone();
-  p.second = wide(cv::Rect(d, 0, width, height)).clone();
-  p.disparity = cv::Mat(height, width, CV_32FC1, cv::Scalar(static_cast<float>(d)));
-  p.disparity.colRange(0, d).setTo(std::numeric_limits<float>::quiet_NaN());
-  return p;
-}
-
 // Negatives: none within the margin, inside the image and range; near_fraction of them
 // within margin + near_band, and with near_fraction = 0 as many as the uniform share of
 // that band predicts.
@@ -105,28 +94,6 @@ TEST(MatchSamples, NearMissNegativesFollowTheRequestedShare) {
   EXPECT_NEAR(near_share(0.5), 0.5 + 0.5 * 6.0 / 27.0, 0.03);
   EXPECT_NEAR(near_share(1.0), 1.0, 1e-12);
 }
-
-struct TinyTraining {
-  std::vector<datasets::GroundTruthPair> pairs;
-  std::vector<codebook::Codebook> codebooks;
-  training::TrainConfig config;
-
-  TinyTraining() {
-    for (int k = 0; k < 3; ++k) pairs.push_back(shifted_pair(72, 48, 3 + 2 * k, 100 + static_cast<std::uint64_t>(k)));
-    const StackConfig stack = testing::sampled_config(pairs[0].first, 8);
-    codebooks.assign(stack.codebooks.begin(), stack.codebooks.end());
-    config.sampling.positives_per_pair = 300;
-    config.sampling.negatives_per_positive = 8;
-    config.boost.rounds = 24;
-    config.boost.dimensions_per_round = 8;
-    config.rectangles.rectangles_per_representation = 40;
-    config.rectangles.max_offset_cells = 3;
-    config.rectangles.max_size_cells = 3;
-    config.rectangles.max_offset_pixels = 8;
-    config.rectangles.max_size_pixels = 8;
-    config.data = "synthetic";
-  }
-};
 
 TEST(Boosting, LossStartsAtOneAndNeverRises) {
   TinyTraining t;

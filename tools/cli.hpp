@@ -35,6 +35,8 @@ class ArgParser {
   const std::string& get(const std::string& name) const;
   int get_int(const std::string& name) const;  // throws UsageError if not an integer
   double get_double(const std::string& name) const;  // throws UsageError if not a finite number
+  // Comma-separated integers ("" gives none); throws UsageError on any other item.
+  std::vector<int> get_int_list(const std::string& name) const;
   bool is_set(const std::string& flag_name) const;
   const std::string& positional_value(std::size_t index) const;
   std::size_t positional_count() const { return positionals_.size(); }  // given on the command line

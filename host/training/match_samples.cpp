@@ -54,16 +54,11 @@ void sample_stereo(const datasets::GroundTruthPair& t, std::uint32_t pair, const
   if (d.type() != CV_32FC1 || d.size() != t.first.size())
     throw std::invalid_argument(t.name + ": stereo training needs a CV_32FC1 disparity the size of the images");
   std::vector<Pixel> known;
-  float d_max = 0.0f;
   for (int y = 0; y < d.rows; ++y)
-    for (int x = 0; x < d.cols; ++x) {
-      const float v = d.at<float>(y, x);
-      if (!std::isfinite(v) || v < 0.0f || x - static_cast<int>(std::lround(v)) < 0) continue;
-      known.push_back({x, y});
-      d_max = std::max(d_max, v);
-    }
+    for (int x = 0; x < d.cols; ++x)
+      if (is_known_disparity(d, x, y)) known.push_back({x, y});
   if (known.empty()) throw std::runtime_error(t.name + ": no pixel with a known disparity");
-  const int range = static_cast<int>(std::ceil(d_max));
+  const int range = stereo_disparity_range(d);
   for (const Pixel& q : draw_distinct(known, static_cast<std::size_t>(p.positives_per_pair), rng)) {
     const int dg = static_cast<int>(std::lround(d.at<float>(q.y, q.x)));
     out.push_back({pair, q.x, q.y, q.x - dg, q.y, 1});
@@ -161,10 +156,25 @@ std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, dat
     case datasets::Task::flow: sample_flow(truth, pair, params, rng, out); break;
     case datasets::Task::change: sample_change(truth, pair, params, rng, out); break;
   }
-  std::sort(out.begin(), out.end(), [](const MatchSample& a, const MatchSample& b) {
-    return std::tie(a.y1, a.x1, a.y2, a.x2, a.label) < std::tie(b.y1, b.x1, b.y2, b.x2, b.label);
-  });
+  std::sort(out.begin(), out.end(), in_sample_order);
   return out;
+}
+
+bool in_sample_order(const MatchSample& a, const MatchSample& b) {
+  return std::tie(a.y1, a.x1, a.y2, a.x2, a.label) < std::tie(b.y1, b.x1, b.y2, b.x2, b.label);
+}
+
+bool is_known_disparity(const cv::Mat& disparity, int x, int y) {
+  const float v = disparity.at<float>(y, x);
+  return std::isfinite(v) && v >= 0.0f && x - static_cast<int>(std::lround(v)) >= 0;
+}
+
+int stereo_disparity_range(const cv::Mat& disparity) {
+  float d_max = 0.0f;
+  for (int y = 0; y < disparity.rows; ++y)
+    for (int x = 0; x < disparity.cols; ++x)
+      if (is_known_disparity(disparity, x, y)) d_max = std::max(d_max, disparity.at<float>(y, x));
+  return static_cast<int>(std::ceil(d_max));
 }
 
 }  // namespace matchboost::training

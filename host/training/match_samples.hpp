@@ -50,4 +50,13 @@ struct SamplingParams {
 std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, datasets::Task task, std::uint32_t pair,
                                      const SamplingParams& params);
 
+// The order sample_pair sorts by: (y1, x1, y2, x2, label).
+bool in_sample_order(const MatchSample& a, const MatchSample& b);
+
+// Stereo (CV_32FC1 disparity): whether pixel (x, y) has a usable truth (finite,
+// non-negative, its match x - round(d) inside the second image), and the pair's d_max,
+// ceil of the largest usable truth (0 when there is none).
+bool is_known_disparity(const cv::Mat& disparity, int x, int y);
+int stereo_disparity_range(const cv::Mat& disparity);
+
 }  // namespace matchboost::training
