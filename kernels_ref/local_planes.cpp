@@ -3,6 +3,8 @@
 #include "host/codebook/splitmix64.hpp"
 #include "host/parallel.hpp"
 
+#include <Eigen/Dense>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -16,29 +18,48 @@ struct Neighbour {
   float dx, dy, dd, weight;  // offset to the neighbour, its label minus ours, colour kernel
 };
 
-float support(std::span<const Neighbour> neighbours, float px, float py, float inlier) {
+// A local plane dd ≈ offset + p·(dx, dy) in the pixel's own frame (dd: label minus the
+// pixel's).
+struct Plane {
+  float offset = 0.0f, px = 0.0f, py = 0.0f;
+  float residual(const Neighbour& n) const { return n.dd - offset - px * n.dx - py * n.dy; }
+};
+
+float support(std::span<const Neighbour> neighbours, const Plane& plane, float inlier) {
   float sum = 0.0f;
   for (const Neighbour& n : neighbours)
-    if (std::abs(n.dd - px * n.dx - py * n.dy) <= inlier) sum += n.weight;
+    if (std::abs(plane.residual(n)) <= inlier) sum += n.weight;
   return sum;
 }
 
-// Weighted least squares through the origin, dd ≈ p·(dx, dy), over the inliers of p.
-// Returns false when the inliers do not determine a plane.
-bool refine(std::span<const Neighbour> neighbours, float inlier, float& px, float& py) {
-  double sxx = 0, sxy = 0, syy = 0, sxd = 0, syd = 0;
+// The plane through three samples; false when they are collinear.
+bool through(const Neighbour& a, const Neighbour& b, const Neighbour& c, Plane& plane) {
+  // Offsets relative to a: (dx, dy) of b - a and c - a are integer, so det is 0 or >= 1.
+  const float bx = b.dx - a.dx, by = b.dy - a.dy, cx = c.dx - a.dx, cy = c.dy - a.dy;
+  const float bd = b.dd - a.dd, cd = c.dd - a.dd;
+  const float det = bx * cy - cx * by;
+  if (std::abs(det) < 0.5f) return false;
+  plane.px = (bd * cy - cd * by) / det;
+  plane.py = (bx * cd - cx * bd) / det;
+  plane.offset = a.dd - plane.px * a.dx - plane.py * a.dy;
+  return true;
+}
+
+// Weighted least squares over the inliers of `plane` (offset and slope); false when the
+// inliers do not determine a plane.
+bool refine(std::span<const Neighbour> neighbours, float inlier, Plane& plane) {
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d right = Eigen::Vector3d::Zero();
   for (const Neighbour& n : neighbours) {
-    if (std::abs(n.dd - px * n.dx - py * n.dy) > inlier) continue;
-    sxx += n.weight * n.dx * n.dx;
-    sxy += n.weight * n.dx * n.dy;
-    syy += n.weight * n.dy * n.dy;
-    sxd += n.weight * n.dx * n.dd;
-    syd += n.weight * n.dy * n.dd;
+    if (std::abs(plane.residual(n)) > inlier) continue;
+    const Eigen::Vector3d row(1.0, n.dx, n.dy);
+    normal += static_cast<double>(n.weight) * row * row.transpose();
+    right += static_cast<double>(n.weight) * static_cast<double>(n.dd) * row;
   }
-  const double det = sxx * syy - sxy * sxy;
-  if (!(det > 1e-6 * (sxx * syy + 1e-12))) return false;
-  px = static_cast<float>((syy * sxd - sxy * syd) / det);
-  py = static_cast<float>((sxx * syd - sxy * sxd) / det);
+  const Eigen::LDLT<Eigen::Matrix3d> solver(normal);
+  if (solver.info() != Eigen::Success || !(solver.rcond() > 1e-9)) return false;
+  const Eigen::Vector3d solution = solver.solve(right);
+  plane = {static_cast<float>(solution[0]), static_cast<float>(solution[1]), static_cast<float>(solution[2])};
   return true;
 }
 
@@ -75,29 +96,37 @@ std::vector<float> fit_local_planes(int width, int height, std::span<const float
         neighbours.push_back({static_cast<float>(dx), static_cast<float>(dy), static_cast<float>(labels[j] - labels[i]),
                               std::exp(-c2 * app)});
       }
-      if (neighbours.size() < 2) continue;  // p = 0
-      float best_x = 0.0f, best_y = 0.0f, best = support(neighbours, 0.0f, 0.0f, params.inlier);
+      // The pixel itself is a sample too (k_ii = 1), but not an anchor: the plane's
+      // offset is free, so a pixel whose own label is an outlier still gets the slope
+      // of the surface around it rather than one bent through its wrong label.
+      neighbours.push_back({0.0f, 0.0f, 0.0f, 1.0f});
+      if (neighbours.size() < 3) continue;  // p = 0
+      Plane best;
+      float best_support = support(neighbours, best, params.inlier);
       const auto count = static_cast<std::uint64_t>(neighbours.size());
+      const auto steep = [&](const Plane& plane) {
+        return std::abs(plane.px) > params.max_slope || std::abs(plane.py) > params.max_slope;
+      };
+      const auto consider = [&](const Plane& plane) {
+        if (steep(plane)) return;
+        const float s = support(neighbours, plane, params.inlier);
+        if (s > best_support) best_support = s, best = plane;
+      };
       for (int h = 0; h < params.hypotheses; ++h) {
         const Neighbour& a = neighbours[random.below(count)];
         const Neighbour& b = neighbours[random.below(count)];
-        const float det = a.dx * b.dy - b.dx * a.dy;  // integer offsets: 0 or |det| >= 1
-        if (std::abs(det) < 0.5f) continue;
-        const float px = (a.dd * b.dy - b.dd * a.dy) / det, py = (a.dx * b.dd - b.dx * a.dd) / det;
-        if (std::abs(px) > params.max_slope || std::abs(py) > params.max_slope) continue;
-        const float s = support(neighbours, px, py, params.inlier);
-        if (s > best) {
-          best = s;
-          best_x = px;
-          best_y = py;
-        }
+        const Neighbour& c = neighbours[random.below(count)];
+        consider({a.dd, 0.0f, 0.0f});  // fronto-parallel at a's label
+        Plane plane;
+        if (through(a, b, c, plane)) consider(plane);
       }
-      float rx = best_x, ry = best_y;
-      if (refine(neighbours, params.inlier, rx, ry) && std::abs(rx) <= params.max_slope &&
-          std::abs(ry) <= params.max_slope && support(neighbours, rx, ry, params.inlier) >= best)
-        best_x = rx, best_y = ry;
-      slopes[2 * i] = best_x;
-      slopes[2 * i + 1] = best_y;
+      // Least squares on the inliers, kept unless it loses support.
+      Plane refined = best;
+      if (refine(neighbours, params.inlier, refined) && !steep(refined) &&
+          support(neighbours, refined, params.inlier) >= best_support)
+        best = refined;
+      slopes[2 * i] = best.px;
+      slopes[2 * i + 1] = best.py;
     }
   });
   return slopes;

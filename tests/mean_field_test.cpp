@@ -193,9 +193,9 @@ TEST(LocalPlanes, RecoversAnExactPlane) {
   for (std::size_t i = 0; i < labels.size(); ++i)
     good += std::abs(slopes[2 * i] - 0.25f) < 0.05f && std::abs(slopes[2 * i + 1] + 0.125f) < 0.05f;
   // Slope error per pixel (larger component), over all pixels and at least 2 σ_loc from
-  // the border. Measured: median 0.028 overall, interior median 0.020 and max 0.086;
-  // near the border the samples are one-sided and the rounding of the pixel's own label
-  // (the plane passes through it) tilts the fit by up to 0.5 / offset.
+  // the border. Measured: median 0.017 overall, interior median 0.015 and max 0.042
+  // (with the plane anchored at the pixel's own rounded label, as eq. 7 has it: 0.028,
+  // 0.020 and 0.086); near the border the samples are one-sided.
   std::vector<float> all, interior;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -208,10 +208,26 @@ TEST(LocalPlanes, RecoversAnExactPlane) {
   std::sort(interior.begin(), interior.end());
   std::printf("slope error: median %.4f; interior median %.4f, max %.4f; within 0.05 at %d of %zu pixels\n",
               all[all.size() / 2], interior[interior.size() / 2], interior.back(), good, labels.size());
-  EXPECT_LT(all[all.size() / 2], 0.04f);
-  EXPECT_LT(interior[interior.size() / 2], 0.03f);
-  EXPECT_LT(interior.back(), 0.12f);
+  EXPECT_LT(all[all.size() / 2], 0.03f);
+  EXPECT_LT(interior[interior.size() / 2], 0.025f);
+  EXPECT_LT(interior.back(), 0.06f);
   EXPECT_EQ(slopes, fit_local_planes(w, h, colour, labels, params));  // deterministic
+}
+
+TEST(LocalPlanes, AnOutlierLabelGetsTheSlopeOfTheSurfaceAroundIt) {
+  // The plane 8 + 0.25 x, with one pixel's label 6 too high (a unary's typical outlier):
+  // its fitted slope is still the surface's, not a plane bent through its wrong label.
+  const int w = 41, h = 31, cx = 20, cy = 15;
+  std::vector<float> colour(static_cast<std::size_t>(3 * w * h), 100.0f);
+  std::vector<int> labels;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) labels.push_back(static_cast<int>(std::lround(8.0 + 0.25 * x)) + (x == cx && y == cy ? 6 : 0));
+  PlaneFitParams params;
+  params.sigma_loc = 4.0f;
+  const std::vector<float> slopes = fit_local_planes(w, h, colour, labels, params);
+  const std::size_t i = static_cast<std::size_t>(cy * w + cx);
+  EXPECT_NEAR(slopes[2 * i], 0.25f, 0.05f);
+  EXPECT_NEAR(slopes[2 * i + 1], 0.0f, 0.05f);
 }
 
 }  // namespace
