@@ -53,6 +53,7 @@ matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '
 matchboost_cli_test(train_rectangle_help 0 "--rect-offset-cells N.*default: 8.*--rect-size-px N.*default: 24" train --help)
 matchboost_cli_test(train_bad_rectangle_size 2 "rectangle offsets must be at least 0 and sizes at least 1"
   train --data d --out m --rect-size-px 0)
+matchboost_cli_test(train_bad_cell 2 "train: --cell must be at least 1" train --data d --out m --cell 0)
 matchboost_cli_test(train_hard_negatives_not_ascending 2 "--hard-negative-rounds must list ascending rounds of at least 1, got '200,100'"
   train --data d --out m --hard-negative-rounds 200,100)
 matchboost_cli_test(train_hard_negatives_not_integers 2 "--hard-negative-rounds expects comma-separated integers, got '100,,200'"

@@ -78,6 +78,7 @@ int run_train(std::span<char* const> args) {
   parser.option("hard-negatives", "N", "1", "stereo: hard negatives added per positive at each of those rounds");
   parser.flag("second-views", "stereo: also train on every pair seen from its second camera, mirrored, where the\n"
               "dataset has that view's disparity (Middlebury 2005/2006 disp5.png)");
+  parser.option("cell", "N", "4", "bags of words: integral images sub-sampled N x N, rectangles in N-pixel cells (paper: 4)");
   parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
   // The paper leaves the rectangles' extent open; these bound the random draw (see
   // host/model/random_model.hpp): a corner offset from the pixel and a size per axis.
@@ -116,6 +117,8 @@ int run_train(std::span<char* const> args) {
   config.sampling.near_band = parser.get_int("near-band");
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");
+  config.cell = parser.get_int("cell");
+  if (config.cell < 1) throw cli::UsageError("train: --cell must be at least 1");
   config.rectangles.rectangles_per_representation = parser.get_int("rectangles");
   config.rectangles.max_offset_cells = parser.get_int("rect-offset-cells");
   config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
