@@ -13,9 +13,10 @@
 // where d_i is an outlier (a fifth of the pixels of a Middlebury unary) an anchored plane
 // is bent through the wrong label, steeply enough to catch a few neighbours, and its
 // spread-out compatibility then keeps the CRF from correcting the outlier. Measured with
-// the shipped model on middlebury_v2 venus (bad-2 non-occluded, weight 8): unary 6.55 %,
-// CRF without planes 0.92 %, with anchored planes 3.85 %, with free-offset planes
-// 1.14 %. Only the slope is used (the compatibility is centred on each label).
+// the shipped model on middlebury_v2 venus (bad-2 non-occluded, weight 8, every pixel's
+// unary kept): unary 6.55 %, CRF without planes 0.92 %, with anchored planes 3.85 %, with
+// free-offset planes 1.14 %. Only the slope is used (the compatibility is centred on
+// each label).
 //
 // Solved by RANSAC on a Monte Carlo estimate of the support: `samples` neighbours are
 // drawn from the spatial Gaussian (σ_loc) around i and weighted by the colour kernel,
