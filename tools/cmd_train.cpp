@@ -139,7 +139,6 @@ int run_train(std::span<char* const> args) {
       config.rectangles.rectangles_per_representation < 1)
     throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
 
-
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   std::vector<datasets::GroundTruthPair> pairs;

@@ -43,9 +43,10 @@ std::vector<MatchSample> mine_stereo_negatives(const TrainingSet& set, std::span
     compute_cost_volume(
         first, second, stumps_for(model, first), candidates,
         [&](int row_begin, int row_end, std::span<const std::int32_t> acc) {
+          // Bands arrive in row order, so every positive not yet mined above row_end lies
+          // in this band.
           for (; next < positives.size() && positives[next].y1 < row_end; ++next) {
             const MatchSample& s = positives[next];
-            if (s.y1 < row_begin) continue;
             const double truth_d = truth.at<float>(s.y1, s.x1);
             const std::size_t at = (static_cast<std::size_t>(s.y1 - row_begin) * static_cast<std::size_t>(width) +
                                     static_cast<std::size_t>(s.x1)) * candidates.size();
