@@ -75,6 +75,7 @@ add_library(matchboost_core STATIC
   kernels_ref/soft_assign.cpp
   kernels_ref/bow_cells.cpp
   kernels_ref/stumps.cpp
+  kernels_ref/cell_candidates.cpp
   kernels_ref/permutohedral.cpp
   kernels_ref/local_planes.cpp
   kernels_ref/mean_field.cpp

@@ -1,10 +1,12 @@
 #include "host/stumps_fast.hpp"
 
+#include "kernels_ref/cell_candidates.hpp"
 #include "host/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace matchboost {
@@ -23,6 +25,25 @@ void interior_box_sums(std::span<const std::uint32_t> plane, int gw, int gh, box
           static_cast<float>(box::box_sum(plane, gw, box::box_at(px, py, r, gw, gh)));
 }
 
+// Bags of words: the stumps once per cell and cell offset, as a cell-1 problem on the
+// grid, then copied to the pixels (kernels_ref/cell_candidates.hpp).
+void accumulate_by_cells(const RepresentationPair& planes, int width, int height, std::span<const StumpSpec> stumps,
+                         std::span<const CandidateOffset> candidates, int row_begin, int row_end,
+                         std::span<std::int32_t> acc, FastCpuKernel kernel) {
+  const IntegralShape& shape = planes.image1->shape;
+  const int cell = planes.cell, gw = shape.grid_width(), gh = shape.grid_height();
+  if (gw != (width + cell - 1) / cell || gh != (height + cell - 1) / cell)
+    throw std::invalid_argument("stumps: the integral images' grid does not cover the image in cells of " + std::to_string(cell));
+  if (row_begin == row_end) return;
+  const CellCandidates cells = cell_candidates(candidates, cell);
+  const int cell_row_begin = row_begin / cell, cell_row_end = (row_end - 1) / cell + 1;
+  std::vector<std::int32_t> sums(static_cast<std::size_t>(cell_row_end - cell_row_begin) * static_cast<std::size_t>(gw) *
+                                 cells.offsets.size());
+  accumulate_stumps_fast({planes.image1, planes.image2, 1}, gw, gh, stumps, cells.offsets, cell_row_begin, cell_row_end,
+                         sums, kernel);
+  add_cell_sums(cells, candidates, width, height, gw, row_begin, row_end, cell_row_begin, sums, acc);
+}
+
 }  // namespace
 
 void accumulate_stumps_fast(const RepresentationPair& planes, int width, int height, std::span<const StumpSpec> stumps,
@@ -30,6 +51,10 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
                             std::span<std::int32_t> acc, FastCpuKernel kernel) {
   check_stump_inputs(planes, width, height, stumps, candidates, row_begin, row_end, acc);
   const IntegralShape& shape = planes.image1->shape;
+  if (planes.cell > 1) {
+    accumulate_by_cells(planes, width, height, stumps, candidates, row_begin, row_end, acc, kernel);
+    return;
+  }
   const std::size_t per_row = static_cast<std::size_t>(width) * candidates.size();
 
   const int gw = shape.grid_width(), gh = shape.grid_height(), cell = planes.cell;

@@ -1,7 +1,9 @@
 #pragma once
 // A fast CPU evaluation of the stumps, bit-identical to kernels_ref/stumps.hpp (and so
-// to the shader). Stereo: see host/stumps_fast_stereo.hpp. Other candidates (flow,
-// change): per stump, the box sums of its rectangle at every grid position of
+// to the shader). Representations on cells of more than one pixel (the bags of words)
+// are evaluated once per cell and cell offset, on the grid, and copied to the pixels
+// (kernels_ref/cell_candidates.hpp); what follows then runs at cell 1. Stereo: see
+// host/stumps_fast_stereo.hpp. Other candidates (flow, change): per stump, the box sums of its rectangle at every grid position of
 // both images are computed once and converted to float, and the compare-select-add
 // then runs over pixels and candidates from those tables. Where a rectangle is cropped
 // by the border at either position, the common window differs from the rectangle and
