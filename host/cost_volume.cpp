@@ -46,15 +46,7 @@ void run_reference(const RepresentationStack& image1, const RepresentationStack&
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band);
     acc.assign(static_cast<std::size_t>(end - row) * static_cast<std::size_t>(width) * candidates.size(), 0);
-    for (int r = 0; r < kRepresentations; ++r) {
-      const auto rep = static_cast<Representation>(r);
-      if (stumps[static_cast<std::size_t>(r)].empty()) continue;
-      const RepresentationPair pair{&image1.host_integral(rep), &image2.host_integral(rep), cell_of(image1, r)};
-      if (evaluation == CpuEvaluation::fast)
-        accumulate_stumps_fast(pair, width, height, stumps[static_cast<std::size_t>(r)], candidates, row, end, acc);
-      else
-        accumulate_stumps_ref(pair, width, height, stumps[static_cast<std::size_t>(r)], candidates, row, end, acc);
-    }
+    accumulate_cost_rows(image1, image2, stumps, candidates, row, end, acc, evaluation);
     consume(row, end, acc);
     ++stats.bands;
   }
@@ -142,6 +134,22 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
 }
 
 }  // namespace
+
+void accumulate_cost_rows(const RepresentationStack& image1, const RepresentationStack& image2,
+                          const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidates, int row_begin,
+                          int row_end, std::span<std::int32_t> acc, CpuEvaluation evaluation) {
+  check_pair(image1, image2, candidates);
+  const int width = image1.width(), height = image1.height();
+  for (int r = 0; r < kRepresentations; ++r) {
+    const auto rep = static_cast<Representation>(r);
+    if (stumps[static_cast<std::size_t>(r)].empty()) continue;
+    const RepresentationPair pair{&image1.host_integral(rep), &image2.host_integral(rep), cell_of(image1, r)};
+    if (evaluation == CpuEvaluation::fast)
+      accumulate_stumps_fast(pair, width, height, stumps[static_cast<std::size_t>(r)], candidates, row_begin, row_end, acc);
+    else
+      accumulate_stumps_ref(pair, width, height, stumps[static_cast<std::size_t>(r)], candidates, row_begin, row_end, acc);
+  }
+}
 
 void compute_cost_volume(const RepresentationStack& image1, const RepresentationStack& image2,
                          const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidates,

@@ -42,4 +42,10 @@ void compute_cost_volume(const RepresentationStack& image1, const Representation
                          std::uint64_t binding_limit = 0, CostVolumeStats* stats = nullptr,
                          CpuEvaluation cpu_evaluation = CpuEvaluation::reference);
 
+// The CPU paths' work for rows [row_begin, row_end) of host stacks: adds the volume of
+// those rows to acc (laid out as a band above; int32, wrapping).
+void accumulate_cost_rows(const RepresentationStack& image1, const RepresentationStack& image2,
+                          const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidates, int row_begin,
+                          int row_end, std::span<std::int32_t> acc, CpuEvaluation evaluation = CpuEvaluation::reference);
+
 }  // namespace matchboost

@@ -5,6 +5,7 @@
 #include "host/vk/buffer.hpp"
 #include "host/vk/command_stream.hpp"
 #include "host/vk/compute_pipeline.hpp"
+#include "kernels_ref/cell_candidates.hpp"
 
 #include <algorithm>
 #include <array>
@@ -19,6 +20,7 @@ namespace {
 constexpr std::uint32_t kPixels = 8, kCandidates = 16;  // specialization constants of stumps_stereo.comp
 constexpr std::uint32_t kTablesGroup = 64;              // local_size_x of stump_tables.comp
 constexpr std::uint32_t kStereoGroup = 8;               // local_size_x of stumps_stereo.comp
+constexpr std::uint32_t kSpreadGroup = 64;              // local_size_x of cell_spread.comp
 constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
 
 // Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
@@ -35,6 +37,18 @@ struct StereoPush {
   std::int32_t width, grid_width, grid_height, cell;
   std::uint32_t stump_count;
   std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
+};
+struct SpreadPush {
+  std::int32_t width, height, grid_width, cell, candidate_count, offset_count, row_begin, cell_row_begin;
+};
+
+// Where the two stereo passes of one group run: the pixels of a band (cell-1
+// representations) or, for a bag of words, its cells (kernels_ref/cell_candidates.hpp:
+// the stumps once per cell and cell offset, at cell 1 on the grid, spread afterwards).
+struct StereoTarget {
+  int width, row_begin, rows, d_min, candidates;
+  const vk::Buffer* acc;
+  VkDeviceSize acc_bytes;
 };
 
 std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint32_t limit, const char* what) {
@@ -83,60 +97,108 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
                                                        info.max_workgroup_count[1], info.max_workgroup_count[2],
                                                        static_cast<std::uint64_t>(height), kMaxBandRows}));
   if (rows_per_band > 0) band = std::min(band, rows_per_band);
-  const std::uint32_t stereo_x = groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
-                                            info.max_workgroup_count[0], "pixel tiles per row");
-  const std::uint32_t stereo_y = groups_for(n, kCandidates, info.max_workgroup_count[1], "candidate tiles");
-  const std::uint32_t tables_x = groups_for(static_cast<std::uint64_t>(width), kTablesGroup, info.max_workgroup_count[0], "pixels per row");
   if (largest_group > info.max_workgroup_count[2])
     throw std::runtime_error("cost volume: a block of stumps exceeds the device's workgroup limit");
 
+  // The bags of words share one cell grid; their stumps run on its cells, into cell_acc.
+  const int cell = image1.cell(), grid_width = image1.shape(Representation::texton_words).grid_width();
+  const std::vector<CandidateOffset> pixel_candidates = [&] {
+    std::vector<CandidateOffset> list;
+    for (int k = 0; k < candidates; ++k) list.push_back({-(d_min + k), 0});
+    return list;
+  }();
+  const CellCandidates cells = cell_candidates(pixel_candidates, cell);
+  const auto offsets = static_cast<int>(cells.offsets.size());
+  const int max_cell_rows = (band + cell - 1) / cell + 1;  // a band that starts mid-cell touches one more
+  const std::uint64_t cell_acc_bytes = static_cast<std::uint64_t>(max_cell_rows) * static_cast<std::uint64_t>(grid_width) *
+                                       static_cast<std::uint64_t>(offsets) * sizeof(std::int32_t);
+  if (cell_acc_bytes > limit) throw std::runtime_error("cost volume: the cell sums of a band exceed the device's largest binding");
+
   const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {}});
   const vk::ComputePipeline stereo_pipeline(context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates}});
-  vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 4);
+  const vk::ComputePipeline spread_pipeline(context, {"cell_spread", 4, sizeof(SpreadPush), {}});
+  vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
+  // Constant inputs: the stumps, and the spread's offset index and candidates.
   const std::size_t stump_bytes = std::max<std::size_t>(packed.stumps.size(), 1) * sizeof(GpuStump);
-  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
-  std::memcpy(upload.mapped(), packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
+  const std::size_t index_bytes = cells.index.size() * sizeof(std::uint32_t);
+  const std::size_t candidate_bytes = pixel_candidates.size() * sizeof(CandidateOffset);
+  vk::Buffer upload(context, stump_bytes + index_bytes + candidate_bytes, vk::MemoryUse::upload);
+  auto* staging = static_cast<unsigned char*>(upload.mapped());
+  std::memcpy(staging, packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
+  std::memcpy(staging + stump_bytes, cells.index.data(), index_bytes);
+  std::memcpy(staging + stump_bytes + index_bytes, pixel_candidates.data(), candidate_bytes);
   upload.flush(0, upload.size());
   vk::Buffer device_stumps(context, stump_bytes, vk::MemoryUse::device);
+  vk::Buffer offset_index(context, index_bytes, vk::MemoryUse::device);
+  vk::Buffer candidate_list(context, candidate_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
   vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
+  vk::Buffer cell_acc(context, cell_acc_bytes, vk::MemoryUse::device);
   vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
   std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
 
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band), rows = end - row;
     const std::size_t bytes = static_cast<std::size_t>(rows) * acc_row_bytes;
+    const int cell_row_begin = row / cell, cell_rows = (end - 1) / cell + 1 - cell_row_begin;
+    const StereoTarget on_pixels{width, row, rows, d_min, candidates, &acc, bytes};
+    const StereoTarget on_cells{grid_width, cell_row_begin, cell_rows, -cells.offsets.front().dx, offsets, &cell_acc,
+                                static_cast<VkDeviceSize>(cell_rows) * static_cast<VkDeviceSize>(grid_width) *
+                                    static_cast<VkDeviceSize>(offsets) * sizeof(std::int32_t)};
+    bool any_cells = false;
     stream.begin();
-    if (row == 0) stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
+    if (row == 0) {
+      stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
+      stream.copy(upload, stump_bytes, offset_index, 0, index_bytes, "upload offset index");
+      stream.copy(upload, stump_bytes + index_bytes, candidate_list, 0, candidate_bytes, "upload candidates");
+    }
     stream.fill_zero(acc, 0, bytes);
+    stream.fill_zero(cell_acc, 0, on_cells.acc_bytes);
     for (const StumpGroup& g : packed.groups) {
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
-      const int cell = cell_of(image1, g.representation);
+      const bool by_cells = cell_of(image1, g.representation) > 1;
+      any_cells = any_cells || by_cells;
+      const StereoTarget& t = by_cells ? on_cells : on_pixels;
       std::uint32_t sum_b = 0;
       for (std::size_t i = g.first; i < g.first + g.count; ++i) sum_b += static_cast<std::uint32_t>(packed.stumps[i].b);
       const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)};
-      const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(rows) * 2u * static_cast<std::size_t>(width) * sizeof(float)};
+      const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(t.rows) * 2u * static_cast<std::size_t>(t.width) * sizeof(float)};
       stream.barrier();  // the previous group's second pass has read the tables
-      const TablesPush tables_push{width, shape.grid_width(), shape.grid_height(), cell, row, rows};
+      const TablesPush tables_push{t.width, shape.grid_width(), shape.grid_height(), 1, t.row_begin, t.rows};
       const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
+      const std::uint32_t tables_x = groups_for(static_cast<std::uint64_t>(t.width), kTablesGroup, info.max_workgroup_count[0], "pixels per row");
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
-                      {tables_x, static_cast<std::uint32_t>(rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
+                      {tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
       stream.barrier();
-      const StereoPush stereo_push{width, shape.grid_width(), shape.grid_height(), cell, static_cast<std::uint32_t>(g.count),
-                                   d_min, candidates, row, rows, static_cast<std::int32_t>(sum_b)};
+      const StereoPush stereo_push{t.width, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
+                                   t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(sum_b)};
       const std::array<vk::BufferRange, 5> stereo_bindings{
-          {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {&acc, 0, bytes}}};
+          {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
+      const std::uint32_t stereo_x = groups_for((static_cast<std::uint64_t>(t.width) + kPixels - 1) / kPixels, kStereoGroup,
+                                                info.max_workgroup_count[0], "pixel tiles per row");
+      const std::uint32_t stereo_y = groups_for(static_cast<std::uint64_t>(t.candidates), kCandidates, info.max_workgroup_count[1], "candidate tiles");
       stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
-                      {stereo_x, stereo_y, static_cast<std::uint32_t>(rows)}, "stumps");
+                      {stereo_x, stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");
       stats.dispatches += 2;
+    }
+    if (any_cells) {
+      stream.barrier();
+      const SpreadPush spread_push{width, height, grid_width, cell, candidates, offsets, row, cell_row_begin};
+      const std::array<vk::BufferRange, 4> spread_bindings{
+          {{&cell_acc, 0, on_cells.acc_bytes}, {&offset_index}, {&candidate_list}, {&acc, 0, bytes}}};
+      stream.dispatch(spread_pipeline, spread_bindings, &spread_push, sizeof spread_push,
+                      {groups_for(static_cast<std::uint64_t>(width) * n, kSpreadGroup, info.max_workgroup_count[0], "pixel candidates per row"),
+                       static_cast<std::uint32_t>(rows), 1},
+                      "cell spread");
+      ++stats.dispatches;
     }
     stream.barrier();
     stream.copy(acc, 0, download, 0, bytes, "download");
     stream.barrier();
     stream.submit_and_wait();
     for (const vk::KernelTime& t : stream.times())
-      if (t.label == "stumps" || t.label == "stump tables") stats.kernel_ms += t.ms;
+      if (t.label == "stumps" || t.label == "stump tables" || t.label == "cell spread") stats.kernel_ms += t.ms;
     download.invalidate(0, bytes);
     std::memcpy(host.data(), download.mapped(), bytes);
     consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));

@@ -43,7 +43,13 @@ void print_rows(const std::vector<BenchRow>& rows) {
     });
     char gbs[16] = "-", ratio[16] = "-";
     if (row.bytes > 0.0) std::snprintf(gbs, sizeof gbs, "%.3f", row.bytes / (row.ms * 1e-3) / 1e9);
-    if (cpu != rows.end() && row.ms > 0.0) std::snprintf(ratio, sizeof ratio, "%.2fx", cpu->ms / row.ms);
+    if (cpu != rows.end() && row.ms > 0.0 && cpu->ms > 0.0) {
+      // Rates per pixel, not times: a reference may have been timed on part of the image.
+      const bool per_pixel = row.pixels > 0 && cpu->pixels > 0;
+      const double speedup = per_pixel ? (static_cast<double>(row.pixels) / row.ms) / (static_cast<double>(cpu->pixels) / cpu->ms)
+                                       : cpu->ms / row.ms;
+      std::snprintf(ratio, sizeof ratio, "%.2fx", speedup);
+    }
     std::printf("%-10s %-24s %-15s %10.1f %11s %11s %11s %8s %8s\n", row.stage.c_str(), row.variant.c_str(),
                 row.path.c_str(), row.ms, rate_text(static_cast<double>(row.pixels), row.ms).c_str(),
                 rate_text(row.candidates, row.ms).c_str(), rate_text(row.stump_evaluations, row.ms).c_str(), gbs, ratio);

@@ -139,10 +139,17 @@ std::vector<BenchRow> bench_cost_volume(const vk::Context& context, const cv::Ma
   const model::Model m = model::random_model({config.codebooks.begin(), config.codebooks.end()}, params);
   std::vector<CandidateOffset> candidates;
   for (int d = 0; d < options.disparities; ++d) candidates.push_back({-d, 0});
-  const long long pixels = static_cast<long long>(left.cols) * left.rows;
-  const double evaluations = static_cast<double>(pixels) * options.disparities * options.stumps;
-
   std::vector<BenchRow> rows;
+  const std::string variant = std::to_string(options.disparities) + " d x " + std::to_string(options.stumps) + " stumps";
+  // A row for `height` rows of the crop evaluated in `ms`.
+  const auto add_row = [&](const char* path, double ms, int height, const std::string& more) {
+    const long long part = static_cast<long long>(left.cols) * height;
+    const std::string extra = "\"width\":" + std::to_string(left.cols) + ",\"height\":" + std::to_string(height) +
+                              ",\"candidates\":" + std::to_string(options.disparities) +
+                              ",\"stumps\":" + std::to_string(options.stumps) + ",\"seconds\":" + std::to_string(ms * 1e-3) + more;
+    rows.push_back({"costvolume", variant, path, ms, part, 0.0, extra, static_cast<double>(part) * options.disparities,
+                    static_cast<double>(part) * options.disparities * options.stumps});
+  };
   const auto measure = [&](const RepresentationStack& a, const RepresentationStack& b, const vk::Context* ctx,
                            CpuEvaluation evaluation, const char* path) {
     const StumpsByRepresentation stumps = stumps_for(m, a);
@@ -156,16 +163,24 @@ std::vector<BenchRow> bench_cost_volume(const vk::Context& context, const cv::Ma
         },
         ctx, 0, 0, &stats, evaluation);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const std::string extra = "\"width\":" + std::to_string(left.cols) + ",\"height\":" + std::to_string(left.rows) +
-                              ",\"candidates\":" + std::to_string(options.disparities) +
-                              ",\"stumps\":" + std::to_string(options.stumps) + ",\"seconds\":" + std::to_string(ms * 1e-3) +
-                              (ctx ? ",\"kernel_ms\":" + std::to_string(stats.kernel_ms) : std::string());
-    rows.push_back({"costvolume", std::to_string(options.disparities) + " d x " + std::to_string(options.stumps) + " stumps",
-                    path, ms, pixels, 0.0, extra, static_cast<double>(pixels) * options.disparities, evaluations});
+    add_row(path, ms, left.rows, ctx ? ",\"kernel_ms\":" + std::to_string(stats.kernel_ms) : std::string());
     return first_row;
   };
   const RepresentationStack cpu1(left, config, StackPath::cpu_reference), cpu2(right, config, StackPath::cpu_reference);
-  const std::vector<std::int32_t> reference = measure(cpu1, cpu2, nullptr, CpuEvaluation::reference, "reference");
+  const int reference_rows = options.reference_rows > 0 ? std::min(options.reference_rows, left.rows) : left.rows;
+  std::vector<std::int32_t> reference;
+  if (reference_rows == left.rows) {
+    reference = measure(cpu1, cpu2, nullptr, CpuEvaluation::reference, "reference");
+  } else {  // the first rows only: rates per pixel compare with the other paths
+    const StumpsByRepresentation stumps = stumps_for(m, cpu1);
+    std::vector<std::int32_t> acc(static_cast<std::size_t>(reference_rows) * static_cast<std::size_t>(left.cols) *
+                                  candidates.size());
+    const auto start = std::chrono::steady_clock::now();
+    accumulate_cost_rows(cpu1, cpu2, stumps, candidates, 0, reference_rows, acc);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    add_row("reference", ms, reference_rows, "");
+    reference.assign(acc.begin(), acc.begin() + left.cols * options.disparities);
+  }
   if (measure(cpu1, cpu2, nullptr, CpuEvaluation::fast, "cpu") != reference)
     throw std::runtime_error("cost volume: the fast CPU path differs from the reference");
   // The device's own stacks (their soft assignments may differ from the CPU's at

@@ -38,6 +38,9 @@ namespace matchboost::tools {
 struct CostVolumeBenchOptions {
   int disparities = 16;
   int stumps = 100;
+  // > 0: the reference is timed (and the other paths checked) on this many first rows
+  // only, for sizes where the whole reference volume would take too long.
+  int reference_rows = 0;
 };
 
 // Stereo cost volume of the pair with a seeded random model over `config`'s

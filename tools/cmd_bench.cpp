@@ -56,6 +56,8 @@ int run_bench(std::span<char* const> args) {
   parser.option("cv-crop", "WxH", "450x375", "costvolume, crf, endtoend: top-left crop of the pair (0x0 = whole images)");
   parser.option("cv-disparities", "D", "16", "costvolume, endtoend: disparities 0 .. D-1");
   parser.option("cv-stumps", "M", "100", "costvolume, endtoend: stumps of the random model (the paper: 5000)");
+  parser.option("cv-reference-rows", "N", "0",
+                "costvolume: time the reference on the first N rows only (0 = the whole crop; the 'vs ref' ratios are per pixel)");
   parser.option("crf-labels", "L", "64", "crf: disparities (labels)");
   parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
   cli::add_device_option(parser);
@@ -89,6 +91,7 @@ int run_bench(std::span<char* const> args) {
   CostVolumeBenchOptions cost_volume;
   cost_volume.disparities = parser.get_int("cv-disparities");
   cost_volume.stumps = parser.get_int("cv-stumps");
+  cost_volume.reference_rows = parser.get_int("cv-reference-rows");
   int crop_w = 0, crop_h = 0;
   if (std::sscanf(parser.get("cv-crop").c_str(), "%dx%d", &crop_w, &crop_h) != 2 || crop_w < 0 || crop_h < 0)
     throw cli::UsageError("bench: --cv-crop expects WxH, got '" + parser.get("cv-crop") + "'");
@@ -98,6 +101,7 @@ int run_bench(std::span<char* const> args) {
   if (crf.labels < 1 || crf.iterations < 1) throw cli::UsageError("bench: --crf-labels and --crf-iterations must be positive");
   if (cost_volume.disparities < 1 || cost_volume.stumps < 0)
     throw cli::UsageError("bench: --cv-disparities must be positive and --cv-stumps not negative");
+  if (cost_volume.reference_rows < 0) throw cli::UsageError("bench: --cv-reference-rows must not be negative");
   const cv::Rect crop(0, 0, crop_w == 0 ? left.cols : std::min(crop_w, left.cols), crop_h == 0 ? left.rows : std::min(crop_h, left.rows));
 
   vk::Context context({parser.get("device"), parser.is_set("validation")});
