@@ -1,6 +1,7 @@
 #include "host/cost_volume.hpp"
 
 #include "host/channel_chunks.hpp"
+#include "host/device_cells.hpp"
 #include "host/stump_groups.hpp"
 #include "host/stumps_device_stereo.hpp"
 #include "host/stumps_fast.hpp"
@@ -80,8 +81,17 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   const std::vector<GpuStump>& uploaded = packed.stumps;
   const std::vector<StumpGroup>& groups = packed.groups;
 
+  // The bags of words run on their cells, one invocation per cell and cell offset.
+  const int grid_width = image1.shape(Representation::texton_words).grid_width();
+  const int grid_height = image1.shape(Representation::texton_words).grid_height();
+  const DeviceCells cells(context, candidates, image1.cell(), width, height, grid_width, band, limit);
+  const std::uint64_t cell_items_per_row = static_cast<std::uint64_t>(grid_width) * static_cast<std::uint64_t>(cells.offset_count());
+  if ((cell_items_per_row + kGroupSize - 1) / kGroupSize > info.max_workgroup_count[0])
+    throw std::runtime_error("cost volume: " + std::to_string(cell_items_per_row) +
+                             " cell-offset pairs per row exceed the device's workgroup limit");
+
   const vk::ComputePipeline pipeline(context, {"stumps", 5, sizeof(Push), {}});
-  vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 4);
+  vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 8);
   const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
   const std::size_t candidate_bytes = candidates.size() * sizeof(CandidateOffset);
   vk::Buffer upload(context, stump_bytes + candidate_bytes, vk::MemoryUse::upload);
@@ -98,26 +108,44 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band);
     const std::size_t bytes = static_cast<std::size_t>(end - row) * row_bytes;
+    const DeviceCells::Band cell_band = cells.band(row, end);
+    bool any_cells = false;
     stream.begin();
     if (row == 0) {
       stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
       stream.copy(upload, stump_bytes, device_candidates, 0, candidate_bytes, "upload candidates");
+      cells.upload(stream);
     }
     stream.fill_zero(acc, 0, bytes);
+    stream.fill_zero(cells.sums(), 0, cell_band.bytes);
     for (const StumpGroup& g : groups) {
       stream.barrier();
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
-      const Push push{width, height, shape.grid_width(), shape.grid_height(), cell_of(image1, g.representation),
-                      static_cast<std::uint32_t>(g.count), candidate_count, row};
-      const std::array<vk::BufferRange, 5> bindings{{{g.chunk1.sums},
-                                                     {g.chunk2.sums},
-                                                     {&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)},
-                                                     {&device_candidates},
-                                                     {&acc, 0, bytes}}};
-      stream.dispatch(pipeline, bindings, &push, sizeof push,
-                      {static_cast<std::uint32_t>((items_per_row + kGroupSize - 1) / kGroupSize),
-                       static_cast<std::uint32_t>(end - row), 1},
-                      "stumps");
+      const vk::BufferRange group_stumps{&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)};
+      if (cell_of(image1, g.representation) > 1) {  // on the cells: a cell-1 problem on the grid
+        any_cells = true;
+        const Push push{grid_width, grid_height, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
+                        static_cast<std::uint32_t>(cells.offset_count()), cell_band.first_row};
+        const std::array<vk::BufferRange, 5> bindings{
+            {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps, {&cells.offsets()}, {&cells.sums(), 0, cell_band.bytes}}};
+        stream.dispatch(pipeline, bindings, &push, sizeof push,
+                        {static_cast<std::uint32_t>((cell_items_per_row + kGroupSize - 1) / kGroupSize),
+                         static_cast<std::uint32_t>(cell_band.rows), 1},
+                        "stumps");
+      } else {
+        const Push push{width, height, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
+                        candidate_count, row};
+        const std::array<vk::BufferRange, 5> bindings{
+            {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps, {&device_candidates}, {&acc, 0, bytes}}};
+        stream.dispatch(pipeline, bindings, &push, sizeof push,
+                        {static_cast<std::uint32_t>((items_per_row + kGroupSize - 1) / kGroupSize),
+                         static_cast<std::uint32_t>(end - row), 1},
+                        "stumps");
+      }
+      ++stats.dispatches;
+    }
+    if (any_cells) {
+      cells.spread(stream, row, end, acc, bytes);
       ++stats.dispatches;
     }
     stream.barrier();
@@ -125,7 +153,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
     stream.barrier();
     stream.submit_and_wait();
     for (const vk::KernelTime& t : stream.times())
-      if (t.label == "stumps") stats.kernel_ms += t.ms;
+      if (t.label == "stumps" || t.label == "cell spread") stats.kernel_ms += t.ms;
     download.invalidate(0, bytes);
     std::memcpy(host.data(), download.mapped(), bytes);
     consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));

@@ -1,11 +1,11 @@
 #include "host/stumps_device_stereo.hpp"
 
 #include "host/channel_chunks.hpp"
+#include "host/device_cells.hpp"
 #include "host/stump_groups.hpp"
 #include "host/vk/buffer.hpp"
 #include "host/vk/command_stream.hpp"
 #include "host/vk/compute_pipeline.hpp"
-#include "kernels_ref/cell_candidates.hpp"
 
 #include <algorithm>
 #include <array>
@@ -20,7 +20,6 @@ namespace {
 constexpr std::uint32_t kPixels = 8, kCandidates = 16;  // specialization constants of stumps_stereo.comp
 constexpr std::uint32_t kTablesGroup = 64;              // local_size_x of stump_tables.comp
 constexpr std::uint32_t kStereoGroup = 8;               // local_size_x of stumps_stereo.comp
-constexpr std::uint32_t kSpreadGroup = 64;              // local_size_x of cell_spread.comp
 constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
 
 // Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
@@ -37,9 +36,6 @@ struct StereoPush {
   std::int32_t width, grid_width, grid_height, cell;
   std::uint32_t stump_count;
   std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
-};
-struct SpreadPush {
-  std::int32_t width, height, grid_width, cell, candidate_count, offset_count, row_begin, cell_row_begin;
 };
 
 // Where the two stereo passes of one group run: the pixels of a band (cell-1
@@ -100,61 +96,44 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   if (largest_group > info.max_workgroup_count[2])
     throw std::runtime_error("cost volume: a block of stumps exceeds the device's workgroup limit");
 
-  // The bags of words share one cell grid; their stumps run on its cells, into cell_acc.
-  const int cell = image1.cell(), grid_width = image1.shape(Representation::texton_words).grid_width();
+  // The bags of words share one cell grid; their stumps run on its cells.
   const std::vector<CandidateOffset> pixel_candidates = [&] {
     std::vector<CandidateOffset> list;
     for (int k = 0; k < candidates; ++k) list.push_back({-(d_min + k), 0});
     return list;
   }();
-  const CellCandidates cells = cell_candidates(pixel_candidates, cell);
-  const auto offsets = static_cast<int>(cells.offsets.size());
-  const int max_cell_rows = (band + cell - 1) / cell + 1;  // a band that starts mid-cell touches one more
-  const std::uint64_t cell_acc_bytes = static_cast<std::uint64_t>(max_cell_rows) * static_cast<std::uint64_t>(grid_width) *
-                                       static_cast<std::uint64_t>(offsets) * sizeof(std::int32_t);
-  if (cell_acc_bytes > limit) throw std::runtime_error("cost volume: the cell sums of a band exceed the device's largest binding");
+  const DeviceCells cells(context, pixel_candidates, image1.cell(), width, height,
+                          image1.shape(Representation::texton_words).grid_width(), band, limit);
 
   const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {}});
   const vk::ComputePipeline stereo_pipeline(context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates}});
-  const vk::ComputePipeline spread_pipeline(context, {"cell_spread", 4, sizeof(SpreadPush), {}});
   vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
-  // Constant inputs: the stumps, and the spread's offset index and candidates.
   const std::size_t stump_bytes = std::max<std::size_t>(packed.stumps.size(), 1) * sizeof(GpuStump);
-  const std::size_t index_bytes = cells.index.size() * sizeof(std::uint32_t);
-  const std::size_t candidate_bytes = pixel_candidates.size() * sizeof(CandidateOffset);
-  vk::Buffer upload(context, stump_bytes + index_bytes + candidate_bytes, vk::MemoryUse::upload);
-  auto* staging = static_cast<unsigned char*>(upload.mapped());
-  std::memcpy(staging, packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
-  std::memcpy(staging + stump_bytes, cells.index.data(), index_bytes);
-  std::memcpy(staging + stump_bytes + index_bytes, pixel_candidates.data(), candidate_bytes);
+  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
+  std::memcpy(upload.mapped(), packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
   upload.flush(0, upload.size());
   vk::Buffer device_stumps(context, stump_bytes, vk::MemoryUse::device);
-  vk::Buffer offset_index(context, index_bytes, vk::MemoryUse::device);
-  vk::Buffer candidate_list(context, candidate_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
   vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
-  vk::Buffer cell_acc(context, cell_acc_bytes, vk::MemoryUse::device);
   vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
   std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
 
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band), rows = end - row;
     const std::size_t bytes = static_cast<std::size_t>(rows) * acc_row_bytes;
-    const int cell_row_begin = row / cell, cell_rows = (end - 1) / cell + 1 - cell_row_begin;
+    const DeviceCells::Band cell_band = cells.band(row, end);
     const StereoTarget on_pixels{width, row, rows, d_min, candidates, &acc, bytes};
-    const StereoTarget on_cells{grid_width, cell_row_begin, cell_rows, -cells.offsets.front().dx, offsets, &cell_acc,
-                                static_cast<VkDeviceSize>(cell_rows) * static_cast<VkDeviceSize>(grid_width) *
-                                    static_cast<VkDeviceSize>(offsets) * sizeof(std::int32_t)};
+    const StereoTarget on_cells{cells.grid_width(), cell_band.first_row, cell_band.rows, -cells.cells().offsets.front().dx,
+                                cells.offset_count(), &cells.sums(), cell_band.bytes};
     bool any_cells = false;
     stream.begin();
     if (row == 0) {
       stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
-      stream.copy(upload, stump_bytes, offset_index, 0, index_bytes, "upload offset index");
-      stream.copy(upload, stump_bytes + index_bytes, candidate_list, 0, candidate_bytes, "upload candidates");
+      cells.upload(stream);
     }
     stream.fill_zero(acc, 0, bytes);
-    stream.fill_zero(cell_acc, 0, on_cells.acc_bytes);
+    stream.fill_zero(cells.sums(), 0, cell_band.bytes);
     for (const StumpGroup& g : packed.groups) {
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
       const bool by_cells = cell_of(image1, g.representation) > 1;
@@ -183,14 +162,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       stats.dispatches += 2;
     }
     if (any_cells) {
-      stream.barrier();
-      const SpreadPush spread_push{width, height, grid_width, cell, candidates, offsets, row, cell_row_begin};
-      const std::array<vk::BufferRange, 4> spread_bindings{
-          {{&cell_acc, 0, on_cells.acc_bytes}, {&offset_index}, {&candidate_list}, {&acc, 0, bytes}}};
-      stream.dispatch(spread_pipeline, spread_bindings, &spread_push, sizeof spread_push,
-                      {groups_for(static_cast<std::uint64_t>(width) * n, kSpreadGroup, info.max_workgroup_count[0], "pixel candidates per row"),
-                       static_cast<std::uint32_t>(rows), 1},
-                      "cell spread");
+      cells.spread(stream, row, end, acc, bytes);
       ++stats.dispatches;
     }
     stream.barrier();
