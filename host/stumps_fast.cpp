@@ -57,7 +57,8 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
   }
   const std::size_t per_row = static_cast<std::size_t>(width) * candidates.size();
 
-  const int gw = shape.grid_width(), gh = shape.grid_height(), cell = planes.cell;
+  // From here on the grid is the pixels (cell 1).
+  const int gw = shape.grid_width(), gh = shape.grid_height();
   const std::size_t n = candidates.size();
   int dy_min = 0, dy_max = 0;
   for (const CandidateOffset& o : candidates) {
@@ -79,8 +80,8 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
     const int hi = row_begin + (row_end - row_begin) * (static_cast<int>(worker) + 1) / workers;
     if (lo >= hi) return;
     // Grid rows this worker reads in each image.
-    const int rows1_lo = lo / cell, rows1_hi = (hi - 1) / cell;
-    const int rows2_lo = std::max(0, lo + dy_min) / cell, rows2_hi = std::min(height - 1, hi - 1 + dy_max) / cell;
+    const int rows1_lo = lo, rows1_hi = hi - 1;
+    const int rows2_lo = std::max(0, lo + dy_min), rows2_hi = std::min(height - 1, hi - 1 + dy_max);
     std::vector<float> sums1, sums2;
     for (const StumpSpec& s : stumps) {
       const auto plane1 = planes.image1->plane(static_cast<int>(s.channel));
@@ -101,16 +102,16 @@ void accumulate_stumps_fast(const RepresentationPair& planes, int width, int hei
       };
       for (int y = lo; y < hi; ++y) {
         std::int32_t* out = acc.data() + static_cast<std::size_t>(y - row_begin) * per_row;
-        const int p1y = y / cell;
+        const int p1y = y;
         for (int x = 0; x < width; ++x) {
-          const int p1x = x / cell;
+          const int p1x = x;
           const bool inside1 = p1x >= x_lo && p1x <= x_hi && p1y >= y_lo && p1y <= y_hi;
           const float f1 = sums1[static_cast<std::size_t>(p1y) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(std::clamp(p1x, 0, gw - 1))];
           for (std::size_t c = 0; c < n; ++c) {
             const CandidateOffset o = candidates[c];
             const int x2 = x + o.dx, y2 = y + o.dy;
             if (x2 < 0 || y2 < 0 || x2 >= width || y2 >= height) continue;
-            const int p2x = x2 / cell, p2y = y2 / cell;
+            const int p2x = x2, p2y = y2;
             std::int32_t value;
             if (inside1 && p2x >= x_lo && p2x <= x_hi && p2y >= y_lo && p2y <= y_hi) {
               const float f2 = sums2[static_cast<std::size_t>(p2y) * static_cast<std::size_t>(gw) + static_cast<std::size_t>(p2x)];

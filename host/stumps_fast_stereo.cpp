@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 // The vector helpers of the crop runs take and return 256-bit vectors, which in the
@@ -41,7 +42,7 @@ struct StumpRow {
 
 // One stump's tables for the candidates a border crops (see add_cropped_candidates):
 // left2, left_threshold and right2 are indexed by kCropPad + width - 1 - x2, shift1 and
-// shift2 by candidate and place in the cell.
+// shift2 by candidate.
 struct CropTables {
   float* left2;             // x2 cropped on the left: float(image 2's sum over [0, p2x + x1)), NaN if empty
   float* left_threshold;    // ... and threshold * area of that window
@@ -139,34 +140,26 @@ void column_sums(std::span<const std::uint32_t> plane, int gw, int grid_row, con
 
 // float(box sum) of the rectangle at every pixel x of a row, NaN where it is cropped,
 // written to out[step * x] (step -1: image 2's reversed table).
-void pixel_sums(const std::uint32_t* columns, const StumpRow& row, int width, int cell, float* out, std::ptrdiff_t step) {
+void pixel_sums(const std::uint32_t* columns, const StumpRow& row, int width, float* out, std::ptrdiff_t step) {
   const box::BoxRect& r = row.spec->rect;
   const int first = std::min(width, row.first_pixel), last = row.last_pixel;
   for (int x = 0; x < first; ++x) out[step * x] = kMasked;
   for (int x = std::max(first, last + 1); x < width; ++x) out[step * x] = kMasked;
-  if (cell == 1) {
-    for (int x = first; x <= last; ++x)
-      out[step * x] = static_cast<float>(box::box_sum_from_corners(0u, columns[x + r.x0], 0u, columns[x + r.x1]));
-    return;
-  }
-  for (int x = first; x <= last;) {  // one sum per grid column, copied to its pixels
-    const int p = x / cell;
-    const float v = static_cast<float>(box::box_sum_from_corners(0u, columns[p + r.x0], 0u, columns[p + r.x1]));
-    for (const int end = std::min(last + 1, (p + 1) * cell); x < end; ++x) out[step * x] = v;
-  }
+  for (int x = first; x <= last; ++x)
+    out[step * x] = static_cast<float>(box::box_sum_from_corners(0u, columns[x + r.x0], 0u, columns[x + r.x1]));
 }
 
 // The stump's rows in grid row p1y, or false when the common window has no rows there.
-bool stump_row(const StumpSpec& s, int p1y, int gw, int gh, int width, int cell, StumpRow& row) {
+bool stump_row(const StumpSpec& s, int p1y, int gw, int gh, StumpRow& row) {
   row.spec = &s;
   row.y0 = std::max(s.rect.y0, -p1y);
   row.y1 = std::min(s.rect.y1, gh - p1y);
   if (row.y0 >= row.y1 || s.rect.x0 >= s.rect.x1) return false;
   row.threshold = s.threshold * static_cast<float>((s.rect.x1 - s.rect.x0) * (row.y1 - row.y0));
-  // Grid columns p with the rectangle inside at p: -x0 <= p <= gw - x1.
+  // Pixels p with the rectangle inside at p: -x0 <= p <= gw - x1.
   const int p_lo = std::max(0, -s.rect.x0), p_hi = std::min(gw - 1, gw - s.rect.x1);
-  row.first_pixel = p_lo * cell;
-  row.last_pixel = p_hi < p_lo ? -1 : std::min(width - 1, p_hi * cell + cell - 1);
+  row.first_pixel = p_lo;
+  row.last_pixel = p_hi < p_lo ? -1 : p_hi;
   return true;
 }
 
@@ -185,8 +178,7 @@ std::uint32_t exact_fired(const StumpRow& row, const std::uint32_t* columns1, co
 
 // What the border handling needs to know about the row.
 struct RowGeometry {
-  int width, gw, gh, cell, p1y, d_min, candidates;
-  const int* column_of;  // x / cell
+  int width, gw, gh, p1y, d_min, candidates;
 };
 
 // The lanes of the vector of candidates [base, base + 8) that lie in [lo, hi).
@@ -222,12 +214,11 @@ template <typename T>
 // [p1x - p2x, p1x + x1) is end1 - shift1[k], image 2's sum left2[k], the threshold
 // left_threshold[k] (which depend on x2 alone; NaN where the window is empty). lo < hi;
 // the vectors read at most 7 entries beyond the run either side.
-[[gnu::always_inline]] inline void left_crop_run(const CropTables& c, std::ptrdiff_t reversed, std::ptrdiff_t shifted,
-                                                 std::uint32_t end1, u32x8 magnitude, u32x8 a, int lo, int hi,
+[[gnu::always_inline]] inline void left_crop_run(const CropTables& c, std::ptrdiff_t reversed, std::uint32_t end1, u32x8 magnitude, u32x8 a, int lo, int hi,
                                                  std::uint32_t* out) {
   const u32x8 end = broadcast(end1);
   for (int k = lo & ~(kLanes - 1); k < hi; k += kLanes) {
-    const f32x8 f1 = to_float(end - load<u32x8>(c.shift1 + shifted + k));
+    const f32x8 f1 = to_float(end - load<u32x8>(c.shift1 + k));
     const u32x8 hit = fires(f1, load<f32x8>(c.left2 + reversed + k), magnitude, load<f32x8>(c.left_threshold + reversed + k));
     u32x8 acc = load<u32x8>(out + k);
     acc += hit & lane_mask(k, lo, hi) & a;
@@ -238,12 +229,11 @@ template <typename T>
 // One pixel's candidates [lo, hi) where x is cropped by the right border and x2 is
 // not: the window [x0, gw - p1x), so image 1's sum is fixed (f1) and image 2's is
 // shift2[k] - right2[k], the columns [p2x + x0, gw - (p1x - p2x)).
-[[gnu::always_inline]] inline void right_crop_run(const CropTables& c, std::ptrdiff_t reversed, std::ptrdiff_t shifted,
-                                                  float f1, float threshold, u32x8 magnitude, u32x8 a, int lo, int hi,
+[[gnu::always_inline]] inline void right_crop_run(const CropTables& c, std::ptrdiff_t reversed, float f1, float threshold, u32x8 magnitude, u32x8 a, int lo, int hi,
                                                   std::uint32_t* out) {
   const f32x8 v1 = broadcast(f1), t = broadcast(threshold);
   for (int k = lo & ~(kLanes - 1); k < hi; k += kLanes) {
-    const f32x8 f2 = to_float(load<u32x8>(c.shift2 + shifted + k) - load<u32x8>(c.right2 + reversed + k));
+    const f32x8 f2 = to_float(load<u32x8>(c.shift2 + k) - load<u32x8>(c.right2 + reversed + k));
     u32x8 acc = load<u32x8>(out + k);
     acc += fires(v1, f2, magnitude, t) & lane_mask(k, lo, hi) & a;
     std::memcpy(out + k, &acc, sizeof(acc));
@@ -263,7 +253,6 @@ template <typename T>
   const int first = row.first_pixel, last = row.last_pixel, height = row.y1 - row.y0;
   const u32x8 a = broadcast(static_cast<std::uint32_t>(row.spec->a));
   const u32x8 magnitude = broadcast(row.spec->absolute ? 0x7fffffffu : 0xffffffffu);
-  const int* column_of = g.column_of;
   // Pixels with a masked candidate: x outside [first, last], or some x2 in
   // [x - d_max, x - d_min] outside it. The others the tables covered entirely.
   const int d_max = g.d_min + g.candidates - 1;
@@ -273,32 +262,30 @@ template <typename T>
     if (x == low_end) x = high_begin;
     if (x >= g.width) break;
     std::uint32_t* out = tile + static_cast<std::ptrdiff_t>(x) * padded;
-    const int p1x = column_of[x];
+    const int p1x = x;
     // Candidate k reads x2 = x - d_min - k; k_of(x2) inverts that. Inside: x2 in [0, width).
     const int k_of0 = x - g.d_min;  // k_of(0)
     const int inside_lo = std::max(0, k_of0 - (g.width - 1)), inside_hi = std::min(g.candidates, k_of0 + 1);
     const auto exact = [&](int lo, int hi) {
       for (int k = std::max(lo, inside_lo); k < std::min(hi, inside_hi); ++k)
-        out[k] += exact_fired(row, c1, c2, p1x, g.p1y, column_of[x - g.d_min - k], g.gw, g.gh);
+        out[k] += exact_fired(row, c1, c2, p1x, g.p1y, x - g.d_min - k, g.gw, g.gh);
     };
     if (last < first) {  // no uncropped column at all
       exact(0, g.candidates);
       continue;
     }
-    const int cell_end = std::min(g.width - 1, p1x * g.cell + g.cell - 1);  // last pixel with p2x == p1x
-    // The crop tables' entry of candidate 0: reversed by x2, shifted by the pixel's place in its cell.
+    // The crop tables' entry of candidate 0, reversed by x2.
     const std::ptrdiff_t reversed = kCropPad + g.width - 1 - k_of0;
-    const std::ptrdiff_t shifted = g.cell - 1 - (x - p1x * g.cell);
     if (x <= last) {
-      // d < 0: x2 right of the uncropped columns, or (x cropped) right of x's column.
-      exact(0, k_of0 - (x >= first ? last : cell_end));
+      // d < 0: x2 right of the uncropped columns, or (x cropped) right of x.
+      exact(0, k_of0 - (x >= first ? last : x));
       // Left crop at x2 (p2x < p_lo, p2x <= p1x <= p_hi): window [-p2x, x1), boxes
       // [p1x - p2x, p1x + x1) and [0, p2x + x1).
-      const int lo = std::max(inside_lo, k_of0 - std::min(first - 1, cell_end));
+      const int lo = std::max(inside_lo, k_of0 - std::min(first - 1, x));
       if (p1x + r.x1 > 0 && lo < inside_hi)  // else every window is empty (p2x + x1 <= p1x + x1 <= 0)
-        left_crop_run(crop, reversed, shifted, c1[p1x + r.x1], magnitude, a, lo, inside_hi, out);
+        left_crop_run(crop, reversed, c1[p1x + r.x1], magnitude, a, lo, inside_hi, out);
     } else {
-      exact(0, k_of0 - cell_end);        // d < 0 beyond x's column
+      exact(0, k_of0 - x);                     // d < 0
       exact(k_of0 - first + 1, g.candidates);  // x2 cropped too (left of the uncropped columns)
       // Right crop at x only (p_lo <= p2x <= p1x): window [x0, gw - p1x), boxes
       // [p1x + x0, gw) and [p2x + x0, p2x + gw - p1x).
@@ -306,8 +293,8 @@ template <typename T>
       if (r.x0 >= w1) continue;  // empty window
       const float f1 = static_cast<float>(box::box_sum_from_corners(0u, c1[p1x + r.x0], 0u, c1[g.gw]));
       const float t = row.spec->threshold * static_cast<float>((w1 - r.x0) * height);
-      const int lo = std::max(inside_lo, k_of0 - cell_end), hi = std::min(inside_hi, k_of0 - first + 1);
-      if (lo < hi) right_crop_run(crop, reversed, shifted, f1, t, magnitude, a, lo, hi, out);
+      const int lo = std::max(inside_lo, k_of0 - x), hi = std::min(inside_hi, k_of0 - first + 1);
+      if (lo < hi) right_crop_run(crop, reversed, f1, t, magnitude, a, lo, hi, out);
     }
   }
 }
@@ -323,8 +310,7 @@ void cropped_baseline(const StumpRow& row, const std::uint32_t* c1, const std::u
 }
 
 // A stump's crop tables in a row (see left_crop_run, right_crop_run). `shifts[i]` is
-// p1x - p2x of candidate i - (cell - 1 - residue) of a pixel whose place in its cell is
-// `residue` (it depends on d - residue alone), clamped to the grid.
+// x - x2 of candidate i (its disparity), clamped to the row.
 void crop_tables(const StumpRow& row, const std::uint32_t* c1, const std::uint32_t* c2, const RowGeometry& g,
                  const int* shifts, int shift_count, CropTables& crop) {
   for (int i = 0; i < shift_count; ++i) {
@@ -337,13 +323,13 @@ void crop_tables(const StumpRow& row, const std::uint32_t* c1, const std::uint32
   const int height = row.y1 - row.y0;
   const auto reversed = [&](int x2) { return static_cast<std::ptrdiff_t>(kCropPad + g.width - 1 - x2); };
   for (int x2 = 0; x2 < first; ++x2) {  // x2 cropped on the left: window [-p2x, x1)
-    const int w = g.column_of[x2] + r.x1;
+    const int w = x2 + r.x1;
     crop.left2[reversed(x2)] = w > 0 ? static_cast<float>(box::box_sum_from_corners(0u, c2[0], 0u, c2[w])) : kMasked;
     crop.left_threshold[reversed(x2)] = row.spec->threshold * static_cast<float>(w * height);
   }
   // x2 uncropped, read by right-cropped pixels x > last: x2 >= x - d_max > last - d_max.
   for (int x2 = std::max(first, last + 1 - std::max(0, g.d_min + g.candidates - 1)); x2 < g.width; ++x2)
-    crop.right2[reversed(x2)] = c2[std::clamp(g.column_of[x2] + r.x0, 0, g.gw)];
+    crop.right2[reversed(x2)] = c2[std::clamp(x2 + r.x0, 0, g.gw)];
 }
 
 }  // namespace
@@ -361,20 +347,18 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
                                    std::span<const StumpSpec> stumps, int d_min, int candidates, int row_begin,
                                    int row_end, std::span<std::int32_t> acc, FastCpuKernel kernel) {
   const IntegralShape& shape = planes.image1->shape;
-  const int gw = shape.grid_width(), gh = shape.grid_height(), cell = planes.cell;
+  const int gw = shape.grid_width(), gh = shape.grid_height();
+  if (planes.cell != 1 || gw != width || gh != height)
+    throw std::invalid_argument("stumps (stereo): runs on integral images at pixel resolution (cell 1) of the image's size");
   const int n = candidates, padded = (n + kLanes - 1) / kLanes * kLanes;
   const bool avx2 = use_avx2(kernel);
   std::uint32_t sum_b = 0;  // every candidate inside the image gets every stump's b
   for (const StumpSpec& s : stumps) sum_b += static_cast<std::uint32_t>(s.b);
 
-  // p1x - p2x of the candidates, by (candidate + cell - 1 - place in the cell): see crop_tables.
-  const int shift_len = padded + cell;
+  // x - x2 of the candidates (see crop_tables); x - x2 < 0 is never read.
+  const int shift_len = padded;
   std::vector<int> shifts(static_cast<std::size_t>(shift_len));
-  for (int i = 0; i < shift_len; ++i) {
-    const int m = d_min + i - (cell - 1);  // d - place in the cell
-    const int e = m > 0 ? (m + cell - 1) / cell : 0;  // ceil(m / cell); p1x - p2x < 0 is never read
-    shifts[static_cast<std::size_t>(i)] = std::min(e, gw);
-  }
+  for (int i = 0; i < shift_len; ++i) shifts[static_cast<std::size_t>(i)] = std::clamp(d_min + i, 0, gw);
 
   const int workers = static_cast<int>(std::min<unsigned>(worker_count(), static_cast<unsigned>(std::max(1, row_end - row_begin))));
   parallel_for(0, workers, [&](std::ptrdiff_t worker) {
@@ -398,27 +382,25 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
     for (std::size_t k = 0; k < kStumpBlock; ++k)
       crops[k] = {left2.data() + k * crop_len, left_threshold.data() + k * crop_len, right2.data() + k * crop_len,
                   shift1.data() + k * static_cast<std::size_t>(shift_len), shift2.data() + k * static_cast<std::size_t>(shift_len)};
-    std::vector<int> column_of(static_cast<std::size_t>(width));  // x / cell, without a division per use
-    for (int x = 0; x < width; ++x) column_of[static_cast<std::size_t>(x)] = x / cell;
     std::vector<std::uint32_t> tile(static_cast<std::size_t>(width) * static_cast<std::size_t>(padded));
 
     for (int y = lo; y < hi; ++y) {
-      const int p1y = y / cell;
-      const RowGeometry geometry{width, gw, gh, cell, p1y, d_min, n, column_of.data()};
+      const int p1y = y;
+      const RowGeometry geometry{width, gw, gh, p1y, d_min, n};
       std::fill(tile.begin(), tile.end(), 0u);
       for (std::size_t block = 0; block < stumps.size(); block += kStumpBlock) {
         int count = 0;
         for (std::size_t i = block; i < std::min(stumps.size(), block + kStumpBlock); ++i) {
           StumpRow& row = t.rows[static_cast<std::size_t>(count)];
-          if (!stump_row(stumps[i], p1y, gw, gh, width, cell, row)) continue;  // only b in this row
+          if (!stump_row(stumps[i], p1y, gw, gh, row)) continue;  // only b in this row
           const auto k = static_cast<std::size_t>(count++);
           std::uint32_t* c1 = t.columns1.data() + k * columns;
           std::uint32_t* c2 = t.columns2.data() + k * columns;
           column_sums(planes.image1->plane(static_cast<int>(stumps[i].channel)), gw, p1y, row, c1);
           column_sums(planes.image2->plane(static_cast<int>(stumps[i].channel)), gw, p1y, row, c2);
-          pixel_sums(c1, row, width, cell, t.f1.data() + k * static_cast<std::size_t>(width), 1);
+          pixel_sums(c1, row, width, t.f1.data() + k * static_cast<std::size_t>(width), 1);
           // r2[j] is x2 = zero2 - j: NaN, then the row reversed, then NaN.
-          pixel_sums(c2, row, width, cell, t.r2.data() + k * static_cast<std::size_t>(t.r2_len) + t.zero2, -1);
+          pixel_sums(c2, row, width, t.r2.data() + k * static_cast<std::size_t>(t.r2_len) + t.zero2, -1);
           crop_tables(row, c1, c2, geometry, shifts.data(), shift_len, crops[k]);
           t.thresholds[k] = row.threshold;
           t.a[k] = static_cast<std::uint32_t>(stumps[i].a);
@@ -450,7 +432,6 @@ void accumulate_stumps_fast_stereo(const RepresentationPair& planes, int width, 
       }
     }
   });
-  static_cast<void>(height);
 }
 
 }  // namespace matchboost
