@@ -1,4 +1,5 @@
 #version 450
+#extension GL_EXT_control_flow_attributes : require
 // Soft assignment of descriptors to visual words: per pixel the 8 nearest words of a
 // codebook and their fixed-point kernel weights. Reference and the exact definition:
 // kernels_ref/soft_assign.hpp (same ranking and tie rule, same weight formula).
@@ -34,30 +35,38 @@ void main() {
   if (pixel >= p.pixels) return;
   const uint x = pixel * uint(DIMS4);
 
+  // The descriptor is read once, into registers (DIMS4 is a constant, so the unrolled
+  // loops index it with constants).
+  vec4 descriptor[DIMS4];
+  [[unroll]] for (int i = 0; i < DIMS4; ++i) descriptor[i] = descriptors[x + uint(i)];
   float best_d2[NEAREST];
   uint best_word[NEAREST];
-  for (int j = 0; j < NEAREST; ++j) {
+  [[unroll]] for (int j = 0; j < NEAREST; ++j) {
     best_d2[j] = uintBitsToFloat(0x7f800000u);  // +infinity
     best_word[j] = 0u;
   }
   for (int w = 0; w < p.words; ++w) {
     const uint c = uint(w) * uint(DIMS4);
     float d = 0.0;
-    for (int i = 0; i < DIMS4; ++i) {
-      const vec4 diff = descriptors[x + uint(i)] - centres[c + uint(i)];
+    [[unroll]] for (int i = 0; i < DIMS4; ++i) {
+      const vec4 diff = descriptor[i] - centres[c + uint(i)];
       d += diff.x * diff.x;
       d += diff.y * diff.y;
       d += diff.z * diff.z;
       d += diff.w * diff.w;
     }
-    if (!(d < best_d2[NEAREST - 1])) continue;
-    int j = NEAREST - 1;
-    for (; j > 0 && d < best_d2[j - 1]; --j) {
-      best_d2[j] = best_d2[j - 1];
-      best_word[j] = best_word[j - 1];
+    // Insertion into the sorted list without a data-dependent index (which would put
+    // the list in memory): entry j takes its left neighbour where d sorts before that
+    // neighbour, d where it sorts between the two, else keeps its value. The same
+    // order and tie rule as the reference's insertion (an equal distance goes after).
+    [[unroll]] for (int j = NEAREST - 1; j > 0; --j) {
+      const bool before_left = d < best_d2[j - 1], here = !before_left && d < best_d2[j];
+      best_d2[j] = before_left ? best_d2[j - 1] : (here ? d : best_d2[j]);
+      best_word[j] = before_left ? best_word[j - 1] : (here ? uint(w) : best_word[j]);
     }
-    best_d2[j] = d;
-    best_word[j] = uint(w);
+    const bool first = d < best_d2[0];
+    best_d2[0] = first ? d : best_d2[0];
+    best_word[0] = first ? uint(w) : best_word[0];
   }
 
   const float inv_two_sigma2 = 1.0 / (2.0 * p.sigma * p.sigma);
