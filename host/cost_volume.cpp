@@ -93,13 +93,10 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   const vk::ComputePipeline pipeline(context, {"stumps", 5, sizeof(Push), {}});
   vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 8);
   const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
-  const std::size_t candidate_bytes = candidates.size() * sizeof(CandidateOffset);
-  vk::Buffer upload(context, stump_bytes + candidate_bytes, vk::MemoryUse::upload);
+  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
   std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
-  std::memcpy(static_cast<char*>(upload.mapped()) + stump_bytes, candidates.data(), candidate_bytes);
   upload.flush(0, upload.size());
   vk::Buffer device_stumps(context, stump_bytes, vk::MemoryUse::device);
-  vk::Buffer device_candidates(context, candidate_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * row_bytes;
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
   vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
@@ -113,35 +110,32 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
     stream.begin();
     if (row == 0) {
       stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
-      stream.copy(upload, stump_bytes, device_candidates, 0, candidate_bytes, "upload candidates");
-      cells.upload(stream);
+      cells.upload(stream);  // the candidates too
     }
     stream.fill_zero(acc, 0, bytes);
     stream.fill_zero(cells.sums(), 0, cell_band.bytes);
     for (const StumpGroup& g : groups) {
       stream.barrier();
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
-      const vk::BufferRange group_stumps{&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)};
-      if (cell_of(image1, g.representation) > 1) {  // on the cells: a cell-1 problem on the grid
-        any_cells = true;
-        const Push push{grid_width, grid_height, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
-                        static_cast<std::uint32_t>(cells.offset_count()), cell_band.first_row};
-        const std::array<vk::BufferRange, 5> bindings{
-            {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps, {&cells.offsets()}, {&cells.sums(), 0, cell_band.bytes}}};
-        stream.dispatch(pipeline, bindings, &push, sizeof push,
-                        {static_cast<std::uint32_t>((cell_items_per_row + kGroupSize - 1) / kGroupSize),
-                         static_cast<std::uint32_t>(cell_band.rows), 1},
-                        "stumps");
-      } else {
-        const Push push{width, height, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
-                        candidate_count, row};
-        const std::array<vk::BufferRange, 5> bindings{
-            {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps, {&device_candidates}, {&acc, 0, bytes}}};
-        stream.dispatch(pipeline, bindings, &push, sizeof push,
-                        {static_cast<std::uint32_t>((items_per_row + kGroupSize - 1) / kGroupSize),
-                         static_cast<std::uint32_t>(end - row), 1},
-                        "stumps");
-      }
+      // A bag of words runs on its cells (a cell-1 problem on the grid), the rest on the pixels.
+      const bool by_cells = cell_of(image1, g.representation) > 1;
+      any_cells = any_cells || by_cells;
+      const Push push = by_cells ? Push{grid_width, grid_height, shape.grid_width(), shape.grid_height(), 1,
+                                        static_cast<std::uint32_t>(g.count), static_cast<std::uint32_t>(cells.offset_count()),
+                                        cell_band.first_row}
+                                 : Push{width, height, shape.grid_width(), shape.grid_height(), 1,
+                                        static_cast<std::uint32_t>(g.count), candidate_count, row};
+      const std::uint64_t items = by_cells ? cell_items_per_row : items_per_row;
+      const std::array<vk::BufferRange, 5> bindings{
+          {{g.chunk1.sums},
+           {g.chunk2.sums},
+           {&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)},
+           {by_cells ? &cells.offsets() : &cells.candidates()},
+           by_cells ? vk::BufferRange{&cells.sums(), 0, cell_band.bytes} : vk::BufferRange{&acc, 0, bytes}}};
+      stream.dispatch(pipeline, bindings, &push, sizeof push,
+                      {static_cast<std::uint32_t>((items + kGroupSize - 1) / kGroupSize),
+                       static_cast<std::uint32_t>(by_cells ? cell_band.rows : end - row), 1},
+                      "stumps");
       ++stats.dispatches;
     }
     if (any_cells) {
@@ -191,8 +185,7 @@ void compute_cost_volume(const RepresentationStack& image1, const Representation
     if (!context) throw std::invalid_argument("cost volume: the device path needs a Vulkan context");
     int d_min = 0;
     if (is_stereo_range(candidates, d_min))
-      run_device_stereo(*context, image1, image2, stumps, d_min, static_cast<int>(candidates.size()), consume, rows_per_band,
-                        binding_limit, local);
+      run_device_stereo(*context, image1, image2, stumps, candidates, consume, rows_per_band, binding_limit, local);
     else
       run_device(*context, image1, image2, stumps, candidates, consume, rows_per_band, binding_limit, local);
   }

@@ -25,7 +25,9 @@ class DeviceCells {
   const CellCandidates& cells() const { return cells_; }
   int offset_count() const { return static_cast<int>(cells_.offsets.size()); }
   int grid_width() const { return grid_width_; }
-  // cells().offsets on the device, as stumps.comp reads candidates (after upload()).
+  // On the device (after upload()), as stumps.comp reads candidates: the pixel
+  // candidates, and cells().offsets.
+  const vk::Buffer& candidates() const { return candidate_list_; }
   const vk::Buffer& offsets() const { return offsets_; }
 
   // The cells of pixel rows [row_begin, row_end): cell rows [first_row, first_row + rows).

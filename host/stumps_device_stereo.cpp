@@ -2,6 +2,7 @@
 
 #include "host/channel_chunks.hpp"
 #include "host/device_cells.hpp"
+#include "host/stumps_fast_stereo.hpp"
 #include "host/stump_groups.hpp"
 #include "host/vk/buffer.hpp"
 #include "host/vk/command_stream.hpp"
@@ -38,21 +39,34 @@ struct StereoPush {
   std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
 };
 
-// Where the two stereo passes of one group run: the pixels of a band (cell-1
-// representations) or, for a bag of words, its cells (kernels_ref/cell_candidates.hpp:
-// the stumps once per cell and cell offset, at cell 1 on the grid, spread afterwards).
-struct StereoTarget {
-  int width, row_begin, rows, d_min, candidates;
-  const vk::Buffer* acc;
-  VkDeviceSize acc_bytes;
-};
-
 std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint32_t limit, const char* what) {
   const std::uint64_t groups = (items + per_group - 1) / per_group;
   if (groups > limit)
     throw std::runtime_error("cost volume: " + std::to_string(items) + " " + what + " exceed the device's workgroup limit");
   return static_cast<std::uint32_t>(groups);
 }
+
+// Where the two stereo passes of one group run: the pixels (cell-1 representations)
+// or, for a bag of words, its cells (kernels_ref/cell_candidates.hpp: the stumps once
+// per cell and cell offset, at cell 1 on the grid, spread afterwards). Per band: its
+// rows there and the accumulator they write.
+struct StereoTarget {
+  int width, d_min, candidates;
+  std::uint32_t tables_x, stereo_x, stereo_y;  // workgroups of the two passes
+  int row_begin = 0, rows = 0;
+  const vk::Buffer* acc = nullptr;
+  VkDeviceSize acc_bytes = 0;
+
+  StereoTarget(const vk::DeviceInfo& info, int target_width, int target_d_min, int target_candidates)
+      : width(target_width),
+        d_min(target_d_min),
+        candidates(target_candidates),
+        tables_x(groups_for(static_cast<std::uint64_t>(width), kTablesGroup, info.max_workgroup_count[0], "pixels per row")),
+        stereo_x(groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
+                            info.max_workgroup_count[0], "pixel tiles per row")),
+        stereo_y(groups_for(static_cast<std::uint64_t>(candidates), kCandidates, info.max_workgroup_count[1],
+                            "candidate tiles")) {}
+};
 
 int cell_of(const RepresentationStack& s, int r) {
   return static_cast<Representation>(r) == Representation::texton_mean ? 1 : s.cell();
@@ -61,9 +75,13 @@ int cell_of(const RepresentationStack& s, int r) {
 }  // namespace
 
 void run_device_stereo(const vk::Context& context, const RepresentationStack& image1, const RepresentationStack& image2,
-                       const StumpsByRepresentation& stumps, int d_min, int candidates, const BandConsumer& consume,
-                       int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
+                       const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidate_list,
+                       const BandConsumer& consume, int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
                        std::size_t max_stumps_per_dispatch) {
+  int d_min = 0;
+  if (!is_stereo_range(candidate_list, d_min))
+    throw std::invalid_argument("cost volume: the stereo path needs candidates x - d for consecutive d");
+  const int candidates = static_cast<int>(candidate_list.size());
   const vk::DeviceInfo& info = context.info();
   const std::uint64_t limit = effective_binding_limit(info.largest_binding(), binding_limit);
   const int width = image1.width(), height = image1.height();
@@ -97,13 +115,10 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     throw std::runtime_error("cost volume: a block of stumps exceeds the device's workgroup limit");
 
   // The bags of words share one cell grid; their stumps run on its cells.
-  const std::vector<CandidateOffset> pixel_candidates = [&] {
-    std::vector<CandidateOffset> list;
-    for (int k = 0; k < candidates; ++k) list.push_back({-(d_min + k), 0});
-    return list;
-  }();
-  const DeviceCells cells(context, pixel_candidates, image1.cell(), width, height,
+  const DeviceCells cells(context, candidate_list, image1.cell(), width, height,
                           image1.shape(Representation::texton_words).grid_width(), band, limit);
+  StereoTarget on_pixels(info, width, d_min, candidates);
+  StereoTarget on_cells(info, cells.grid_width(), -cells.cells().offsets.front().dx, cells.offset_count());
 
   const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {}});
   const vk::ComputePipeline stereo_pipeline(context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates}});
@@ -123,9 +138,9 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     const int end = std::min(height, row + band), rows = end - row;
     const std::size_t bytes = static_cast<std::size_t>(rows) * acc_row_bytes;
     const DeviceCells::Band cell_band = cells.band(row, end);
-    const StereoTarget on_pixels{width, row, rows, d_min, candidates, &acc, bytes};
-    const StereoTarget on_cells{cells.grid_width(), cell_band.first_row, cell_band.rows, -cells.cells().offsets.front().dx,
-                                cells.offset_count(), &cells.sums(), cell_band.bytes};
+    on_pixels.row_begin = row, on_pixels.rows = rows, on_pixels.acc = &acc, on_pixels.acc_bytes = bytes;
+    on_cells.row_begin = cell_band.first_row, on_cells.rows = cell_band.rows, on_cells.acc = &cells.sums(),
+    on_cells.acc_bytes = cell_band.bytes;
     bool any_cells = false;
     stream.begin();
     if (row == 0) {
@@ -146,19 +161,15 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       stream.barrier();  // the previous group's second pass has read the tables
       const TablesPush tables_push{t.width, shape.grid_width(), shape.grid_height(), 1, t.row_begin, t.rows};
       const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
-      const std::uint32_t tables_x = groups_for(static_cast<std::uint64_t>(t.width), kTablesGroup, info.max_workgroup_count[0], "pixels per row");
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
-                      {tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
+                      {t.tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
       stream.barrier();
       const StereoPush stereo_push{t.width, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
                                    t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(sum_b)};
       const std::array<vk::BufferRange, 5> stereo_bindings{
           {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
-      const std::uint32_t stereo_x = groups_for((static_cast<std::uint64_t>(t.width) + kPixels - 1) / kPixels, kStereoGroup,
-                                                info.max_workgroup_count[0], "pixel tiles per row");
-      const std::uint32_t stereo_y = groups_for(static_cast<std::uint64_t>(t.candidates), kCandidates, info.max_workgroup_count[1], "candidate tiles");
       stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
-                      {stereo_x, stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");
+                      {t.stereo_x, t.stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");
       stats.dispatches += 2;
     }
     if (any_cells) {

@@ -12,13 +12,14 @@
 
 namespace matchboost {
 
-// Candidates x2 = x - d for d in [d_min, d_min + candidates). Bands as compute_cost_volume
+// `candidates`: a stereo list (x2 = x - d for consecutive d; is_stereo_range), else
+// std::invalid_argument. Bands as compute_cost_volume
 // describes them; work is split to the device's binding range, workgroup counts and
 // loop budget (DeviceInfo::max_shader_loop_iterations). `max_stumps_per_dispatch` > 0
 // lowers the split point (tests use it to force several dispatches).
 void run_device_stereo(const vk::Context& context, const RepresentationStack& image1, const RepresentationStack& image2,
-                       const StumpsByRepresentation& stumps, int d_min, int candidates, const BandConsumer& consume,
-                       int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
+                       const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidates,
+                       const BandConsumer& consume, int rows_per_band, std::uint64_t binding_limit, CostVolumeStats& stats,
                        std::size_t max_stumps_per_dispatch = 0);
 
 }  // namespace matchboost

@@ -152,7 +152,7 @@ TEST_F(CostVolumeEquivalence, StereoTwoPassWideRangesBitForBit) {
     const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
     std::vector<std::int32_t> device(static_cast<std::size_t>(53 * 37) * candidates.size());
     CostVolumeStats stats;
-    run_device_stereo(vulkan(), gpu1, gpu2, stumps, d_min, static_cast<int>(candidates.size()),
+    run_device_stereo(vulkan(), gpu1, gpu2, stumps, candidates,
                       [&](int row_begin, int, std::span<const std::int32_t> acc) {
                         std::copy(acc.begin(), acc.end(),
                                   device.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row_begin) * 53u *

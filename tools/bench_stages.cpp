@@ -128,6 +128,7 @@ std::vector<BenchRow> bench_representation_stack(const vk::Context& context, con
 
 #include "host/classifier.hpp"
 #include "host/cost_volume.hpp"
+#include "host/matcher.hpp"
 #include "host/model/random_model.hpp"
 
 namespace matchboost::tools {
@@ -137,8 +138,7 @@ std::vector<BenchRow> bench_cost_volume(const vk::Context& context, const cv::Ma
   model::RandomModelParams params;
   params.stumps = options.stumps;
   const model::Model m = model::random_model({config.codebooks.begin(), config.codebooks.end()}, params);
-  std::vector<CandidateOffset> candidates;
-  for (int d = 0; d < options.disparities; ++d) candidates.push_back({-d, 0});
+  const std::vector<CandidateOffset> candidates = stereo_candidates(0, options.disparities - 1);
   std::vector<BenchRow> rows;
   const std::string variant = std::to_string(options.disparities) + " d x " + std::to_string(options.stumps) + " stumps";
   // A row for `height` rows of the crop evaluated in `ms`.
