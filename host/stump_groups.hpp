@@ -14,15 +14,17 @@
 
 namespace matchboost {
 
-// Mirrors `struct Stump` in shaders/include/stump_struct.inc (std430: nine 4-byte members).
+// Mirrors `struct Stump` in shaders/include/stump_struct.inc: twelve 4-byte members, so
+// that std430 (storage buffers) and std140 (uniform buffers) lay an array out alike.
 struct GpuStump {
   std::int32_t x0, y0, x1, y1;
   std::uint32_t channel;  // relative to the chunk's first channel
   float threshold;
   std::int32_t a, b;
   std::uint32_t absolute;  // 1: the test is on |S1 - S2|
+  std::uint32_t padding[3];
 };
-static_assert(sizeof(GpuStump) == 36);
+static_assert(sizeof(GpuStump) == 48);
 
 // The smallest stump count whose bytes are a multiple of the device's
 // minStorageBufferOffsetAlignment (a power of two): groups start at multiples of it.

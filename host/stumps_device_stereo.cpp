@@ -30,11 +30,12 @@ constexpr int kMaxBandRows = 64;                        // keeps the tables buff
 constexpr std::uint32_t kIterationsPerStump = 1 + kPixels + (kPixels + kCandidates - 1) + kPixels + kPixels * kCandidates;
 constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
 
+// Both passes run at cell 1, on a grid of width x height positions.
 struct TablesPush {
-  std::int32_t width, grid_width, grid_height, cell, row_begin, rows;
+  std::int32_t width, height, row_begin, rows;
 };
 struct StereoPush {
-  std::int32_t width, grid_width, grid_height, cell;
+  std::int32_t width, height;
   std::uint32_t stump_count;
   std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
 };
@@ -95,7 +96,10 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     per_dispatch = (budget - kIterationsOnce) / kIterationsPerStump;
   }
   if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
-  const std::size_t alignment = stump_alignment(info.min_storage_buffer_offset_alignment);
+  // Both passes read a block's stumps from a uniform buffer.
+  per_dispatch = std::min<std::size_t>(per_dispatch, info.max_uniform_buffer_range / sizeof(GpuStump));
+  const std::size_t alignment =
+      stump_alignment(std::max(info.min_storage_buffer_offset_alignment, info.min_uniform_buffer_offset_alignment));
   if (per_dispatch < alignment)
     throw std::runtime_error("cost volume: the loop budget allows fewer stumps per dispatch than one aligned group");
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);
@@ -120,14 +124,23 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   StereoTarget on_pixels(info, width, d_min, candidates);
   StereoTarget on_cells(info, cells.grid_width(), -cells.cells().offsets.front().dx, cells.offset_count());
 
-  const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {}});
-  const vk::ComputePipeline stereo_pipeline(context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates}});
+  // The uniform block holds `per_dispatch` stumps; every group binds that many bytes
+  // (the buffer has room for it past the last group) and reads its own `count`.
+  const auto block = static_cast<std::uint32_t>(per_dispatch);
+  const vk::ReadOnlyBinding integral1 = vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_UINT);
+  const vk::ReadOnlyBinding integral2 = vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT);
+  const vk::ReadOnlyBinding stump_block = vk::ReadOnlyBinding::uniform(2);
+  const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {block}, {integral1, integral2, stump_block}});
+  const vk::ComputePipeline stereo_pipeline(
+      context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates, block},
+                {integral1, integral2, stump_block, vk::ReadOnlyBinding::texels(3, VK_FORMAT_R32_SFLOAT)}});
   vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
   const std::size_t stump_bytes = std::max<std::size_t>(packed.stumps.size(), 1) * sizeof(GpuStump);
+  const std::size_t block_bytes = per_dispatch * sizeof(GpuStump);
   vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
   std::memcpy(upload.mapped(), packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
   upload.flush(0, upload.size());
-  vk::Buffer device_stumps(context, stump_bytes, vk::MemoryUse::device);
+  vk::Buffer device_stumps(context, stump_bytes + block_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
   vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
@@ -156,15 +169,17 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       const StereoTarget& t = by_cells ? on_cells : on_pixels;
       std::uint32_t sum_b = 0;
       for (std::size_t i = g.first; i < g.first + g.count; ++i) sum_b += static_cast<std::uint32_t>(packed.stumps[i].b);
-      const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), g.count * sizeof(GpuStump)};
+      const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), block_bytes};
       const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(t.rows) * 2u * static_cast<std::size_t>(t.width) * sizeof(float)};
       stream.barrier();  // the previous group's second pass has read the tables
-      const TablesPush tables_push{t.width, shape.grid_width(), shape.grid_height(), 1, t.row_begin, t.rows};
+      if (shape.grid_width() != t.width)
+        throw std::logic_error("cost volume: the stereo passes need a representation at cell 1 on its grid");
+      const TablesPush tables_push{t.width, shape.grid_height(), t.row_begin, t.rows};
       const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
                       {t.tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
       stream.barrier();
-      const StereoPush stereo_push{t.width, shape.grid_width(), shape.grid_height(), 1, static_cast<std::uint32_t>(g.count),
+      const StereoPush stereo_push{t.width, shape.grid_height(), static_cast<std::uint32_t>(g.count),
                                    t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(sum_b)};
       const std::array<vk::BufferRange, 5> stereo_bindings{
           {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};

@@ -8,26 +8,29 @@
 // 0 and unused: the second pass knows those pixels from the rectangle and evaluates
 // their candidates by the reference's rule (no NaN is relied on: devices need not keep it).
 // Reference: kernels_ref/stumps.cpp (these are its box sums over the common window
-// wherever the window is the y-cropped rectangle).
+// wherever the window is the y-cropped rectangle). Like the second pass it runs at cell
+// 1 (pixels, or a bag of words' grid of cells), so a position is its grid column.
 
 #define MB_FUNC
 #include "box_sum.inc"
 
 layout(local_size_x = 64) in;
+layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 
 #include "stump_struct.inc"
 
-layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
-layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };
-layout(std430, binding = 2) readonly buffer Stumps { Stump stumps[]; };
+// Read-only inputs as texel and uniform buffers (see stumps_stereo.comp).
+layout(binding = 0) uniform usamplerBuffer sums1;
+layout(binding = 1) uniform usamplerBuffer sums2;
+layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };
+#define SUMS1(i) texelFetch(sums1, int(i)).r
+#define SUMS2(i) texelFetch(sums2, int(i)).r
 // [stump][row - row_begin][image][x]
 layout(std430, binding = 3) writeonly buffer Tables { float tables[]; };
 
 layout(push_constant) uniform Push {
-  int width;
-  int grid_width;
-  int grid_height;
-  int cell;
+  int width;  // of the grid
+  int height;
   int row_begin;
   int rows;
 } p;
@@ -36,17 +39,17 @@ void main() {
   const int x = int(gl_GlobalInvocationID.x);
   if (x >= p.width) return;
   const int row = int(gl_GlobalInvocationID.y);
-  const uint s = gl_GlobalInvocationID.z;
+  const uint s = gl_WorkGroupID.z;  // one stump per workgroup layer: a uniform load
   const Stump st = stumps[s];
-  const int px = x / p.cell, py = (p.row_begin + row) / p.cell;
-  const BoxRect r = BoxRect(st.x0, max(st.y0, -py), st.x1, min(st.y1, p.grid_height - py));
-  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && px >= -r.x0 && px <= p.grid_width - r.x1;
+  const int py = p.row_begin + row;
+  const BoxRect r = BoxRect(st.x0, max(st.y0, -py), st.x1, min(st.y1, p.height - py));
+  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && x >= -r.x0 && x <= p.width - r.x1;
   float f1 = 0.0, f2 = 0.0;
   if (inside) {
-    const Box b = box_at(px, py, r, p.grid_width, p.grid_height);
-    const uint base = st.channel * uint(p.grid_width + 1) * uint(p.grid_height + 1);
-    f1 = float(MB_BOX_SUM(sums1, base, p.grid_width, b));
-    f2 = float(MB_BOX_SUM(sums2, base, p.grid_width, b));
+    const Box b = box_at(x, py, r, p.width, p.height);
+    const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
+    f1 = float(MB_BOX_SUM_BY(SUMS1, base, p.width, b));
+    f2 = float(MB_BOX_SUM_BY(SUMS2, base, p.width, b));
   }
   const uint at = ((s * uint(p.rows) + uint(row)) * 2u) * uint(p.width) + uint(x);
   tables[at] = f1;

@@ -3,8 +3,12 @@
 #extension GL_EXT_control_flow_attributes : require
 // Second pass of the stereo stump evaluation: from the box-sum tables of
 // stump_tables.comp, adds sum h(x, x - d) over a block of stumps of one representation to
-// the int32 accumulator of every pixel of a band of rows and every disparity d.
+// the int32 accumulator of every position of a band of rows and every disparity d.
 // Reference: kernels_ref/stumps.cpp; the rule for one stump is include/stump.inc.
+// Both passes run at cell 1: on pixels, or for a bag of words on its grid of cells
+// (kernels_ref/cell_candidates.hpp), so a position is its own grid column. (A per-lane
+// division by a cell size would be scalarised on CPU drivers: lavapipe spent most of
+// this shader's time in such divisions.)
 //
 // Each invocation owns PIXELS consecutive pixels x CANDIDATES consecutive disparities of
 // one row, kept in registers while the stumps stream past: per stump it reads PIXELS +
@@ -25,20 +29,25 @@
 layout(local_size_x = 8) in;
 layout(constant_id = 0) const int PIXELS = 8;
 layout(constant_id = 1) const int CANDIDATES = 16;
+layout(constant_id = 2) const int BLOCK = 1;  // stumps the uniform buffer holds
 
 #include "stump_struct.inc"
 
-layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
-layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };
-layout(std430, binding = 2) readonly buffer Stumps { Stump stumps[]; };
-layout(std430, binding = 3) readonly buffer Tables { float tables[]; };  // see stump_tables.comp
+// The read-only inputs are texel buffers and, for the stumps, which every invocation
+// reads at the same index, a uniform buffer: lavapipe gathers texel fetches across the
+// invocations of a SIMD batch and loads a uniform buffer at a uniform index once, where
+// it turns every storage-buffer load into a branchy loop over the invocations.
+layout(binding = 0) uniform usamplerBuffer sums1;
+layout(binding = 1) uniform usamplerBuffer sums2;
+layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };
+layout(binding = 3) uniform samplerBuffer tables;  // see stump_tables.comp
+#define SUMS1(i) texelFetch(sums1, int(i)).r
+#define SUMS2(i) texelFetch(sums2, int(i)).r
 layout(std430, binding = 4) buffer Accumulator { int acc[]; };           // [row - row_begin][x][candidate]
 
 layout(push_constant) uniform Push {
-  int width;
-  int grid_width;
-  int grid_height;
-  int cell;
+  int width;   // of the grid the stumps run on (= its pixels)
+  int height;
   uint stump_count;
   int d_min;
   int candidate_count;
@@ -52,10 +61,10 @@ void main() {
   if (tile_x >= p.width) return;
   const int first_c = int(gl_GlobalInvocationID.y) * CANDIDATES;
   const int row = int(gl_GlobalInvocationID.z);
-  const int py = (p.row_begin + row) / p.cell;
+  const int py = p.row_begin + row;
   const int d_first = p.d_min + first_c;          // disparity of candidate j is d_first + j
   const int x2_lo = tile_x - d_first - (CANDIDATES - 1);  // x2 of pixel i, candidate j: x2_lo + i - j + CANDIDATES - 1
-  const uint plane = uint(p.grid_width + 1) * uint(p.grid_height + 1);
+  const uint plane = uint(p.width + 1) * uint(p.height + 1);
 
   int total[PIXELS][CANDIDATES];
   [[unroll]] for (int i = 0; i < PIXELS; ++i)
@@ -63,13 +72,12 @@ void main() {
 
   for (uint s = 0u; s < p.stump_count; ++s) {
     const Stump st = stumps[s];
-    const int y0 = max(st.y0, -py), y1 = min(st.y1, p.grid_height - py);
+    const int y0 = max(st.y0, -py), y1 = min(st.y1, p.height - py);
     if (y0 >= y1 || st.x0 >= st.x1) continue;  // empty common window in this row: b only
     precise const float threshold = st.threshold * float((st.x1 - st.x0) * (y1 - y0));
     const uint row1 = (s * uint(p.rows) + uint(row)) * 2u * uint(p.width), row2 = row1 + uint(p.width);
-    // Pixels whose grid column has the rectangle uncropped: [first, last].
-    const int p_lo = max(0, -st.x0), p_hi = min(p.grid_width - 1, p.grid_width - st.x1);
-    const int first = p_lo * p.cell, last = p_hi < p_lo ? -1 : min(p.width - 1, p_hi * p.cell + p.cell - 1);
+    // Positions where the rectangle is uncropped: [first, last].
+    const int first = max(0, -st.x0), last = min(p.width - 1, p.width - st.x1);
     // The test from the tables for every candidate whose rectangle is uncropped at x and
     // at x2 (both in [first, last], which lies inside the image); loads are clamped into
     // the row and their values unused elsewhere.
@@ -80,12 +88,12 @@ void main() {
     [[unroll]] for (int i = 0; i < PIXELS; ++i) {
       const int x = tile_x + i;
       uncropped1[i] = x >= first && x <= last;
-      f1[i] = tables[row1 + uint(clamp(x, 0, p.width - 1))];
+      f1[i] = texelFetch(tables, int(row1) + clamp(x, 0, p.width - 1)).r;
     }
     [[unroll]] for (int m = 0; m < PIXELS + CANDIDATES - 1; ++m) {
       const int x2 = x2_lo + m;
       uncropped2[m] = x2 >= first && x2 <= last;
-      f2[m] = tables[row2 + uint(clamp(x2, 0, p.width - 1))];
+      f2[m] = texelFetch(tables, int(row2) + clamp(x2, 0, p.width - 1)).r;
     }
     [[unroll]] for (int i = 0; i < PIXELS; ++i)
       [[unroll]] for (int j = 0; j < CANDIDATES; ++j) {
@@ -110,14 +118,13 @@ void main() {
         if (j >= j_right && j < j_left) j = j_left;  // skip the uncropped run
         if (j >= j_hi) break;
         const int x2 = x - d_first - j;
-        const int p1x = x / p.cell, p2x = x2 / p.cell;
-        const BoxRect w = common_window(p1x, py, p2x, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.grid_width, p.grid_height);
+        const BoxRect w = common_window(x, py, x2, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.width, p.height);
         if (window_is_empty(w)) continue;
-        const Box b1 = box_at(p1x, py, w, p.grid_width, p.grid_height);
-        const Box b2 = box_at(p2x, py, w, p.grid_width, p.grid_height);
+        const Box b1 = box_at(x, py, w, p.width, p.height);
+        const Box b2 = box_at(x2, py, w, p.width, p.height);
         const uint base = st.channel * plane;
         acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(first_c + j)] +=
-            stump_value(MB_BOX_SUM(sums1, base, p.grid_width, b1), MB_BOX_SUM(sums2, base, p.grid_width, b2),
+            stump_value(MB_BOX_SUM_BY(SUMS1, base, p.width, b1), MB_BOX_SUM_BY(SUMS2, base, p.width, b2),
                         box_area(b1), st.threshold, st.absolute != 0u, st.a, 0);
       }
     }

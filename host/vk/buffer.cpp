@@ -31,7 +31,8 @@ Buffer::Buffer(const Context& context, VkDeviceSize bytes, MemoryUse use)
   buffer_info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   switch (use) {
     case MemoryUse::device:
-      buffer_info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+      buffer_info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
+                          VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                           VK_BUFFER_USAGE_TRANSFER_DST_BIT;
       break;
     case MemoryUse::upload: buffer_info.usage = VK_BUFFER_USAGE_TRANSFER_SRC_BIT; break;

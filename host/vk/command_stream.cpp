@@ -25,14 +25,16 @@ CommandStream::CommandStream(const Context& context, std::uint32_t max_dispatche
   alloc.commandBufferCount = 1;
   check(vkAllocateCommandBuffers(device, &alloc, &cmd_), "vkAllocateCommandBuffers");
 
-  VkDescriptorPoolSize size{};
-  size.type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-  size.descriptorCount = max_dispatches * kMaxBindingsPerDispatch;
+  std::array<VkDescriptorPoolSize, 3> sizes{};
+  sizes[0].type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  sizes[1].type = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+  sizes[2].type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  for (VkDescriptorPoolSize& size : sizes) size.descriptorCount = max_dispatches * kMaxBindingsPerDispatch;
   VkDescriptorPoolCreateInfo descriptor_info{};
   descriptor_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
   descriptor_info.maxSets = max_dispatches;
-  descriptor_info.poolSizeCount = 1;
-  descriptor_info.pPoolSizes = &size;
+  descriptor_info.poolSizeCount = static_cast<std::uint32_t>(sizes.size());
+  descriptor_info.pPoolSizes = sizes.data();
   VkDescriptorPool descriptors = VK_NULL_HANDLE;
   check(vkCreateDescriptorPool(device, &descriptor_info, nullptr, &descriptors), "vkCreateDescriptorPool");
   descriptors_ = UniqueDescriptorPool(device, descriptors);
@@ -47,6 +49,7 @@ CommandStream::CommandStream(const Context& context, std::uint32_t max_dispatche
 void CommandStream::begin() {
   if (recording_) throw std::logic_error("CommandStream::begin while already recording");
   check(vkResetDescriptorPool(context_.device(), descriptors_.get(), 0), "vkResetDescriptorPool");
+  views_.clear();  // the last submission, which used them, has completed
   check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo info{};
   info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
@@ -82,9 +85,9 @@ void CommandStream::dispatch(const ComputePipeline& pipeline, std::span<const Bu
   const DeviceInfo& info = context_.info();
   if (dispatches_ >= max_dispatches_)
     throw std::logic_error("CommandStream: more than " + std::to_string(max_dispatches_) + " dispatches in one submission");
-  if (bindings.size() != pipeline.desc().storage_buffers || bindings.size() > kMaxBindingsPerDispatch)
+  if (bindings.size() != pipeline.desc().bindings || bindings.size() > kMaxBindingsPerDispatch)
     throw std::invalid_argument(label + ": " + std::to_string(bindings.size()) + " buffers bound, pipeline takes " +
-                                std::to_string(pipeline.desc().storage_buffers));
+                                std::to_string(pipeline.desc().bindings));
   if (push_bytes != pipeline.desc().push_constant_bytes)
     throw std::invalid_argument(label + ": push-constant size does not match the pipeline");
   for (int axis = 0; axis < 3; ++axis)
@@ -104,25 +107,49 @@ void CommandStream::dispatch(const ComputePipeline& pipeline, std::span<const Bu
   check(vkAllocateDescriptorSets(context_.device(), &alloc, &set), "vkAllocateDescriptorSets");
 
   std::array<VkDescriptorBufferInfo, kMaxBindingsPerDispatch> buffer_infos{};
+  std::array<VkBufferView, kMaxBindingsPerDispatch> view_handles{};
   std::array<VkWriteDescriptorSet, kMaxBindingsPerDispatch> writes{};
   for (std::size_t i = 0; i < bindings.size(); ++i) {
     const BufferRange& b = bindings[i];
+    const std::string name = label + ": binding " + std::to_string(i);
     const VkDeviceSize bytes = b.bytes == VK_WHOLE_SIZE ? b.buffer->size() - b.offset : b.bytes;
-    if (b.offset + bytes > b.buffer->size())
-      throw std::out_of_range(label + ": binding " + std::to_string(i) + " reaches past its buffer");
-    if (bytes > info.max_storage_buffer_range)
-      throw std::runtime_error(label + ": binding " + std::to_string(i) + " of " + std::to_string(bytes) +
-                               " bytes exceeds maxStorageBufferRange (" + std::to_string(info.max_storage_buffer_range) +
-                               "); the caller must split the work");
-    if (b.offset % info.min_storage_buffer_offset_alignment != 0)
-      throw std::invalid_argument(label + ": binding " + std::to_string(i) + " offset is not aligned to minStorageBufferOffsetAlignment");
-    buffer_infos[i] = {b.buffer->handle(), b.offset, bytes};
+    if (b.offset + bytes > b.buffer->size()) throw std::out_of_range(name + " reaches past its buffer");
     writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     writes[i].dstSet = set;
     writes[i].dstBinding = static_cast<std::uint32_t>(i);
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &buffer_infos[i];
+    writes[i].descriptorType = pipeline.desc().descriptor_type(static_cast<std::uint32_t>(i));
+    VkDeviceSize max_bytes = info.max_storage_buffer_range, alignment = info.min_storage_buffer_offset_alignment;
+    const char* range_limit = "maxStorageBufferRange";
+    const char* alignment_limit = "minStorageBufferOffsetAlignment";
+    if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+      constexpr VkDeviceSize kTexelBytes = 4;  // ReadOnlyBinding: 32-bit formats
+      if (bytes % kTexelBytes != 0) throw std::invalid_argument(name + " is not a whole number of 32-bit texels");
+      max_bytes = VkDeviceSize{info.max_texel_buffer_elements} * kTexelBytes;
+      alignment = info.min_texel_buffer_offset_alignment;
+      range_limit = "maxTexelBufferElements", alignment_limit = "minTexelBufferOffsetAlignment";
+    } else if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER) {
+      max_bytes = info.max_uniform_buffer_range, alignment = info.min_uniform_buffer_offset_alignment;
+      range_limit = "maxUniformBufferRange", alignment_limit = "minUniformBufferOffsetAlignment";
+    }
+    if (bytes > max_bytes)
+      throw std::runtime_error(name + " of " + std::to_string(bytes) + " bytes exceeds " + range_limit + " (" +
+                               std::to_string(max_bytes) + " bytes); the caller must split the work");
+    if (b.offset % alignment != 0) throw std::invalid_argument(name + " offset is not aligned to " + alignment_limit);
+    if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+      VkBufferViewCreateInfo view_info{};
+      view_info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
+      view_info.buffer = b.buffer->handle();
+      view_info.format = pipeline.desc().read_only(static_cast<std::uint32_t>(i))->format;
+      view_info.offset = b.offset;
+      view_info.range = bytes;
+      check(vkCreateBufferView(context_.device(), &view_info, nullptr, &view_handles[i]), "vkCreateBufferView");
+      views_.emplace_back(context_.device(), view_handles[i]);
+      writes[i].pTexelBufferView = &view_handles[i];
+    } else {
+      buffer_infos[i] = {b.buffer->handle(), b.offset, bytes};
+      writes[i].pBufferInfo = &buffer_infos[i];
+    }
   }
   vkUpdateDescriptorSets(context_.device(), static_cast<std::uint32_t>(bindings.size()), writes.data(), 0, nullptr);
 

@@ -27,7 +27,8 @@ class CommandStream {
             VkDeviceSize bytes, const std::string& label);
   void fill_zero(const Buffer& buffer, VkDeviceSize offset, VkDeviceSize bytes);
   // Throws if `groups` exceeds the device's maxComputeWorkGroupCount or a binding
-  // exceeds maxStorageBufferRange.
+  // exceeds maxStorageBufferRange (a texel buffer: maxTexelBufferElements; a uniform
+  // buffer: maxUniformBufferRange).
   void dispatch(const ComputePipeline& pipeline, std::span<const BufferRange> bindings, const void* push,
                 std::uint32_t push_bytes, std::array<std::uint32_t, 3> groups, const std::string& label);
   // Orders everything recorded so far (transfers and shader writes) before what follows.
@@ -46,6 +47,7 @@ class CommandStream {
   UniqueCommandPool pool_;
   VkCommandBuffer cmd_ = VK_NULL_HANDLE;
   UniqueDescriptorPool descriptors_;
+  std::vector<UniqueBufferView> views_;  // texel-buffer views of the recording's dispatches
   UniqueFence fence_;
   TimestampQueries timestamps_;
   std::vector<KernelTime> times_;

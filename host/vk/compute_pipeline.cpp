@@ -3,7 +3,21 @@
 #include "host/shader_library.hpp"
 #include "host/vk/check.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace matchboost::vk {
+
+const ReadOnlyBinding* PipelineDesc::read_only(std::uint32_t binding) const {
+  for (const ReadOnlyBinding& r : read_only_bindings)
+    if (r.binding == binding) return &r;
+  return nullptr;
+}
+
+VkDescriptorType PipelineDesc::descriptor_type(std::uint32_t binding) const {
+  const ReadOnlyBinding* r = read_only(binding);
+  return r ? r->type : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+}
 
 ComputePipeline::ComputePipeline(const Context& context, PipelineDesc desc) : desc_(std::move(desc)) {
   const VkDevice device = context.device();
@@ -12,16 +26,24 @@ ComputePipeline::ComputePipeline(const Context& context, PipelineDesc desc) : de
                              " bytes of push constants exceed the device's " +
                              std::to_string(context.info().max_push_constant_bytes));
 
-  std::vector<VkDescriptorSetLayoutBinding> bindings(desc_.storage_buffers);
-  for (std::uint32_t i = 0; i < desc_.storage_buffers; ++i) {
+  for (const ReadOnlyBinding& r : desc_.read_only_bindings) {
+    if (r.binding >= desc_.bindings)
+      throw std::invalid_argument(desc_.shader + ": read-only binding " + std::to_string(r.binding) + " outside its " +
+                                  std::to_string(desc_.bindings) + " bindings");
+    if ((r.type == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) != (r.format != VK_FORMAT_UNDEFINED))
+      throw std::invalid_argument(desc_.shader + ": binding " + std::to_string(r.binding) +
+                                  ": a texel buffer needs a format, a uniform buffer has none");
+  }
+  std::vector<VkDescriptorSetLayoutBinding> bindings(desc_.bindings);
+  for (std::uint32_t i = 0; i < desc_.bindings; ++i) {
     bindings[i].binding = i;
-    bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[i].descriptorType = desc_.descriptor_type(i);
     bindings[i].descriptorCount = 1;
     bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }
   VkDescriptorSetLayoutCreateInfo set_info{};
   set_info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-  set_info.bindingCount = desc_.storage_buffers;
+  set_info.bindingCount = desc_.bindings;
   set_info.pBindings = bindings.data();
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   check(vkCreateDescriptorSetLayout(device, &set_info, nullptr, &set_layout), "vkCreateDescriptorSetLayout");

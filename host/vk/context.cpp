@@ -74,6 +74,10 @@ DeviceInfo read_info(VkPhysicalDevice physical) {
   info.max_storage_buffer_range = limits.maxStorageBufferRange;
   info.max_memory_allocation_size = maintenance3.maxMemoryAllocationSize;
   info.min_storage_buffer_offset_alignment = limits.minStorageBufferOffsetAlignment;
+  info.max_texel_buffer_elements = limits.maxTexelBufferElements;
+  info.min_texel_buffer_offset_alignment = limits.minTexelBufferOffsetAlignment;
+  info.max_uniform_buffer_range = limits.maxUniformBufferRange;
+  info.min_uniform_buffer_offset_alignment = limits.minUniformBufferOffsetAlignment;
   std::copy_n(limits.maxComputeWorkGroupCount, 3, info.max_workgroup_count.begin());
   std::copy_n(limits.maxComputeWorkGroupSize, 3, info.max_workgroup_size.begin());
   info.max_workgroup_invocations = limits.maxComputeWorkGroupInvocations;
@@ -180,6 +184,7 @@ VkDeviceSize DeviceInfo::largest_binding() const {
   VkDeviceSize limit = max_storage_buffer_range;
   if (max_memory_allocation_size != 0) limit = std::min(limit, max_memory_allocation_size);
   if (device_local_heap_size != 0) limit = std::min(limit, device_local_heap_size / 8);
+  if (max_texel_buffer_elements != 0) limit = std::min<VkDeviceSize>(limit, VkDeviceSize{max_texel_buffer_elements} * 4);
   return limit;
 }
 

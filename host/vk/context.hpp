@@ -25,6 +25,10 @@ struct DeviceInfo {
   VkDeviceSize max_memory_allocation_size = 0;
   VkDeviceSize device_local_heap_size = 0;
   VkDeviceSize min_storage_buffer_offset_alignment = 0;
+  std::uint32_t max_texel_buffer_elements = 0;
+  VkDeviceSize min_texel_buffer_offset_alignment = 0;
+  std::uint32_t max_uniform_buffer_range = 0;
+  VkDeviceSize min_uniform_buffer_offset_alignment = 0;
   std::array<std::uint32_t, 3> max_workgroup_count{};
   std::array<std::uint32_t, 3> max_workgroup_size{};
   std::uint32_t max_workgroup_invocations = 0;
@@ -43,7 +47,9 @@ struct DeviceInfo {
   std::string describe() const;  // one line: name, type, API version
   // The largest single buffer a kernel should bind: maxStorageBufferRange, but also no
   // more than the allocation limit and an eighth of device-local memory, so that a
-  // kernel's few chunk buffers (inputs, outputs, staging) always fit together.
+  // kernel's few chunk buffers (inputs, outputs, staging) always fit together, and no
+  // more than maxTexelBufferElements 32-bit texels, so that any of them can be read
+  // as a texel buffer.
   VkDeviceSize largest_binding() const;
 };
 

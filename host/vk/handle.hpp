@@ -45,6 +45,7 @@ template <typename Handle, auto Destroy>
 using DeviceOwned = Owned<VkDevice, Handle, Destroy>;
 
 using UniqueBuffer = DeviceOwned<VkBuffer, vkDestroyBuffer>;
+using UniqueBufferView = DeviceOwned<VkBufferView, vkDestroyBufferView>;
 using UniqueMemory = DeviceOwned<VkDeviceMemory, vkFreeMemory>;
 using UniqueShaderModule = DeviceOwned<VkShaderModule, vkDestroyShaderModule>;
 using UniqueDescriptorSetLayout = DeviceOwned<VkDescriptorSetLayout, vkDestroyDescriptorSetLayout>;

@@ -61,8 +61,14 @@ MB_FUNC int box_sum_from_corners(uint top_left, uint top_right, uint bottom_left
   return int(bottom_right - top_right - bottom_left + top_left);
 }
 
-// The sum over box `b` of the integral plane starting at `base` in array `sums`: a
-// macro because GLSL cannot pass a buffer to a function.
+// The sum over box `b` of the integral plane starting at `base`, each corner read by
+// `load(index)`: macros because GLSL cannot pass a buffer to a function.
+#define MB_BOX_SUM_BY(load, base, width, b)                                              \
+  box_sum_from_corners(load(integral_index(base, width, (b).x0, (b).y0)),                \
+                       load(integral_index(base, width, (b).x1, (b).y0)),                \
+                       load(integral_index(base, width, (b).x0, (b).y1)),                \
+                       load(integral_index(base, width, (b).x1, (b).y1)))
+// The same from the array `sums`.
 #define MB_BOX_SUM(sums, base, width, b)                                                  \
   box_sum_from_corners(sums[integral_index(base, width, (b).x0, (b).y0)],                 \
                        sums[integral_index(base, width, (b).x1, (b).y0)],                 \

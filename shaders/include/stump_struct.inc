@@ -1,5 +1,6 @@
-// One stump as the stump kernels read it (std430: nine 4-byte members); mirrors
-// GpuStump in host/stump_groups.hpp.
+// One stump as the stump kernels read it; mirrors GpuStump in host/stump_groups.hpp.
+// Twelve 4-byte members: an array of them has a 48-byte stride in std430 and std140
+// alike, so storage and uniform buffers hold the same bytes.
 struct Stump {
   int x0;
   int y0;
@@ -10,4 +11,7 @@ struct Stump {
   int a;
   int b;
   uint absolute;  // 1: the test is on |S1 - S2| (stump.inc)
+  uint padding0;
+  uint padding1;
+  uint padding2;
 };
