@@ -63,6 +63,7 @@ add_library(matchboost_core STATIC
   host/stumps_fast_stereo.cpp
   host/stump_groups.cpp
   host/stumps_device_stereo.cpp
+  host/stereo_border.cpp
   host/device_cells.cpp
   host/classifier.cpp
   host/disparity.cpp

@@ -2,6 +2,7 @@
 
 #include "host/channel_chunks.hpp"
 #include "host/device_cells.hpp"
+#include "host/stereo_border.hpp"
 #include "host/stumps_fast_stereo.hpp"
 #include "host/stump_groups.hpp"
 #include "host/vk/buffer.hpp"
@@ -21,18 +22,24 @@ namespace {
 constexpr std::uint32_t kPixels = 8, kCandidates = 16;  // specialization constants of stumps_stereo.comp
 constexpr std::uint32_t kTablesGroup = 64;              // local_size_x of stump_tables.comp
 constexpr std::uint32_t kStereoGroup = 8;               // local_size_x of stumps_stereo.comp
+constexpr std::uint32_t kBorderGroup = 8;               // local_size_x of stumps_stereo_border.comp
 constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
 
 // Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
-// per stump the larger branch (tables: PIXELS + PIXELS + CANDIDATES - 1 loads, then
-// PIXELS x CANDIDATES tests in PIXELS outer iterations), plus the stump loop itself;
-// once per invocation the zeroing and the write-back.
+// per stump PIXELS + PIXELS + CANDIDATES - 1 loads, then PIXELS x CANDIDATES tests in
+// PIXELS outer iterations, plus the stump loop itself; once per invocation the zeroing
+// and the write-back. (The border pass loops over a block once.)
 constexpr std::uint32_t kIterationsPerStump = 1 + kPixels + (kPixels + kCandidates - 1) + kPixels + kPixels * kCandidates;
 constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
 
-// Both passes run at cell 1, on a grid of width x height positions.
+// All three passes run at cell 1, on a grid of width x height positions.
 struct TablesPush {
   std::int32_t width, height, row_begin, rows;
+};
+struct BorderPush {
+  std::int32_t width, height;
+  std::uint32_t stump_count;
+  std::int32_t left, right, d_min, candidate_count, row_begin, rows;
 };
 struct StereoPush {
   std::int32_t width, height;
@@ -53,7 +60,7 @@ std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint
 // rows there and the accumulator they write.
 struct StereoTarget {
   int width, d_min, candidates;
-  std::uint32_t tables_x, stereo_x, stereo_y;  // workgroups of the two passes
+  std::uint32_t tables_x, stereo_x, stereo_y, border_x;  // workgroups of the passes
   int row_begin = 0, rows = 0;
   const vk::Buffer* acc = nullptr;
   VkDeviceSize acc_bytes = 0;
@@ -66,7 +73,9 @@ struct StereoTarget {
         stereo_x(groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
                             info.max_workgroup_count[0], "pixel tiles per row")),
         stereo_y(groups_for(static_cast<std::uint64_t>(candidates), kCandidates, info.max_workgroup_count[1],
-                            "candidate tiles")) {}
+                            "candidate tiles")),
+        border_x(groups_for(static_cast<std::uint64_t>(candidates), kBorderGroup, info.max_workgroup_count[0],
+                            "candidates")) {}
 };
 
 int cell_of(const RepresentationStack& s, int r) {
@@ -105,6 +114,21 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);
   std::size_t largest_group = 1;
   for (const StumpGroup& g : packed.groups) largest_group = std::max(largest_group, g.count);
+  // The border pass reads every group twice more, sorted by left and by right crop
+  // extent; those copies follow the packed stumps in the same buffer, aligned.
+  std::vector<GpuStump> uploaded = packed.stumps;
+  std::vector<std::array<std::size_t, 2>> border_first(packed.groups.size());
+  for (std::size_t k = 0; k < packed.groups.size(); ++k) {
+    const StumpGroup& g = packed.groups[k];
+    for (std::size_t side = 0; side < 2; ++side) {
+      uploaded.resize((uploaded.size() + alignment - 1) / alignment * alignment);
+      border_first[k][side] = uploaded.size();
+      uploaded.insert(uploaded.end(), packed.stumps.begin() + static_cast<std::ptrdiff_t>(g.first),
+                      packed.stumps.begin() + static_cast<std::ptrdiff_t>(g.first + g.count));
+      const std::span<GpuStump> copy = std::span<GpuStump>(uploaded).subspan(border_first[k][side], g.count);
+      side == 0 ? sort_by_left_crop_extent(copy) : sort_by_right_crop_extent(copy);
+    }
+  }
 
   // Bands: the accumulator and the tables of the largest group must fit one binding.
   const std::uint64_t acc_row_bytes = static_cast<std::uint64_t>(width) * n * sizeof(std::int32_t);
@@ -132,13 +156,16 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   const vk::ReadOnlyBinding stump_block = vk::ReadOnlyBinding::uniform(2);
   const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {block}, {integral1, integral2, stump_block}});
   const vk::ComputePipeline stereo_pipeline(
-      context, {"stumps_stereo", 5, sizeof(StereoPush), {kPixels, kCandidates, block},
-                {integral1, integral2, stump_block, vk::ReadOnlyBinding::texels(3, VK_FORMAT_R32_SFLOAT)}});
-  vk::CommandStream stream(context, 2 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
-  const std::size_t stump_bytes = std::max<std::size_t>(packed.stumps.size(), 1) * sizeof(GpuStump);
+      context, {"stumps_stereo", 3, sizeof(StereoPush), {kPixels, kCandidates, block},
+                {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SFLOAT)}});
+  const vk::ComputePipeline border_pipeline(
+      context, {"stumps_stereo_border", 5, sizeof(BorderPush), {block},
+                {integral1, integral2, stump_block, vk::ReadOnlyBinding::uniform(3)}});
+  vk::CommandStream stream(context, 3 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
+  const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
   const std::size_t block_bytes = per_dispatch * sizeof(GpuStump);
   vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
-  std::memcpy(upload.mapped(), packed.stumps.data(), packed.stumps.size() * sizeof(GpuStump));
+  std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
   upload.flush(0, upload.size());
   vk::Buffer device_stumps(context, stump_bytes + block_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
@@ -162,7 +189,8 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     }
     stream.fill_zero(acc, 0, bytes);
     stream.fill_zero(cells.sums(), 0, cell_band.bytes);
-    for (const StumpGroup& g : packed.groups) {
+    for (std::size_t k = 0; k < packed.groups.size(); ++k) {
+      const StumpGroup& g = packed.groups[k];
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
       const bool by_cells = cell_of(image1, g.representation) > 1;
       any_cells = any_cells || by_cells;
@@ -181,11 +209,25 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       stream.barrier();
       const StereoPush stereo_push{t.width, shape.grid_height(), static_cast<std::uint32_t>(g.count),
                                    t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(sum_b)};
-      const std::array<vk::BufferRange, 5> stereo_bindings{
-          {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
+      const std::array<vk::BufferRange, 3> stereo_bindings{{group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
       stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
                       {t.stereo_x, t.stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");
       stats.dispatches += 2;
+      const BorderZone zone = border_zone(std::span<const GpuStump>(packed.stumps).subspan(g.first, g.count), t.width);
+      if (zone.left + zone.right == 0) continue;  // nothing cropped
+      stream.barrier();  // the accumulator entries were written by the second pass
+      const BorderPush border_push{t.width, shape.grid_height(), static_cast<std::uint32_t>(g.count), zone.left, zone.right,
+                                   t.d_min, t.candidates, t.row_begin, t.rows};
+      const std::array<vk::BufferRange, 5> border_bindings{
+          {{g.chunk1.sums},
+           {g.chunk2.sums},
+           {&device_stumps, border_first[k][0] * sizeof(GpuStump), block_bytes},
+           {&device_stumps, border_first[k][1] * sizeof(GpuStump), block_bytes},
+           {t.acc, 0, t.acc_bytes}}};
+      stream.dispatch(border_pipeline, border_bindings, &border_push, sizeof border_push,
+                      {t.border_x, static_cast<std::uint32_t>(zone.left + zone.right), static_cast<std::uint32_t>(t.rows)},
+                      "stumps border");
+      ++stats.dispatches;
     }
     if (any_cells) {
       cells.spread(stream, row, end, acc, bytes);
@@ -196,7 +238,8 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     stream.barrier();
     stream.submit_and_wait();
     for (const vk::KernelTime& t : stream.times())
-      if (t.label == "stumps" || t.label == "stump tables" || t.label == "cell spread") stats.kernel_ms += t.ms;
+      if (t.label == "stumps" || t.label == "stump tables" || t.label == "stumps border" || t.label == "cell spread")
+        stats.kernel_ms += t.ms;
     download.invalidate(0, bytes);
     std::memcpy(host.data(), download.mapped(), bytes);
     consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));

@@ -1,11 +1,13 @@
 #pragma once
-// Stereo cost volumes on the Vulkan device, two passes per block of stumps:
+// Stereo cost volumes on the Vulkan device, three passes per block of stumps:
 // shaders/stump_tables.comp computes each stump's box sums at every pixel of a band of
-// rows of both images, then shaders/stumps_stereo.comp runs the compare-select-add with
-// the accumulators of 8 pixels x 16 disparities per invocation. The bags of words run
-// both passes on their cells (one test per cell and cell offset; see
-// kernels_ref/cell_candidates.hpp) and shaders/cell_spread.comp copies the sums to the
-// pixels. Bit-identical to kernels_ref/stumps.hpp. compute_cost_volume uses it for stereo candidate lists; flow
+// rows of both images, shaders/stumps_stereo.comp runs the compare-select-add with the
+// accumulators of 8 pixels x 16 disparities per invocation for every test whose
+// rectangle is uncropped, and shaders/stumps_stereo_border.comp adds the tests the
+// image border crops (host/stereo_border.hpp). The bags of words run the passes on
+// their cells (one test per cell and cell offset; see kernels_ref/cell_candidates.hpp)
+// and shaders/cell_spread.comp copies the sums to the pixels. Bit-identical to
+// kernels_ref/stumps.hpp. compute_cost_volume uses it for stereo candidate lists; flow
 // and change use the general kernel shaders/stumps.comp.
 
 #include "host/cost_volume.hpp"

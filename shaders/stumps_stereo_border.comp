@@ -1,0 +1,97 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Third pass of the stereo stump evaluation: the tests stumps_stereo.comp leaves out,
+// those whose rectangle the image border crops at x or at x2 = x - d, where the tables
+// do not hold the common window (host/stereo_border.hpp has the geometry). For a block
+// with largest extents `left` and `right`, every cropped test lies where
+// min(x, x2) < left (the left band) or max(x, x2) >= W - right (the right band): an
+// invocation owns one (band position, candidate) and adds, for every stump whose test
+// is cropped there, the stump's a where the reference's test holds
+// (kernels_ref/stumps.cpp; the rule is include/stump.inc; b is in stumps_stereo.comp's
+// sum). Tests in both bands are taken in the left one. Positions are grid columns, as
+// in the other two passes (cell 1).
+//
+// Work only where something is cropped: the host binds the block twice, sorted by left
+// extent and by right extent, largest first, so the stumps cropped at a band position
+// are a prefix of that order and the loop stops after it. (On lavapipe a branch costs
+// both of its sides, but a loop runs only while one of its invocations still runs.)
+
+#define MB_FUNC
+#include "box_sum.inc"
+#include "stump.inc"
+
+layout(local_size_x = 8) in;  // candidates
+layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
+
+#include "stump_struct.inc"
+
+// Read-only inputs as texel and uniform buffers (see stumps_stereo.comp).
+layout(binding = 0) uniform usamplerBuffer sums1;
+layout(binding = 1) uniform usamplerBuffer sums2;
+layout(std140, binding = 2) uniform ByLeftExtent { Stump by_left[BLOCK]; };
+layout(std140, binding = 3) uniform ByRightExtent { Stump by_right[BLOCK]; };
+layout(std430, binding = 4) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
+#define SUMS1(i) texelFetch(sums1, int(i)).r
+#define SUMS2(i) texelFetch(sums2, int(i)).r
+
+layout(push_constant) uniform Push {
+  int width;  // of the grid
+  int height;
+  uint stump_count;
+  int left;   // the bands, see above
+  int right;
+  int d_min;
+  int candidate_count;
+  int row_begin;
+  int rows;
+} p;
+
+// The stump's value minus b where its test at (x, x2) is cropped, else 0.
+int cropped_test(Stump st, int x, int x2, int py) {
+  const int first = max(0, -st.x0), last = min(p.width - 1, p.width - st.x1);
+  if (x >= first && x <= last && x2 >= first && x2 <= last) return 0;  // stumps_stereo.comp has it
+  const BoxRect w = common_window(x, py, x2, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.width, p.height);
+  if (window_is_empty(w)) return 0;
+  const Box b1 = box_at(x, py, w, p.width, p.height);
+  const Box b2 = box_at(x2, py, w, p.width, p.height);
+  const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
+  return stump_value(MB_BOX_SUM_BY(SUMS1, base, p.width, b1), MB_BOX_SUM_BY(SUMS2, base, p.width, b2), box_area(b1),
+                     st.threshold, st.absolute != 0u, st.a, 0);
+}
+
+void main() {
+  const int c = int(gl_GlobalInvocationID.x);
+  if (c >= p.candidate_count) return;
+  const int k = int(gl_GlobalInvocationID.y);
+  const int row = int(gl_GlobalInvocationID.z);
+  const int d = p.d_min + c;
+  // The band position: min(x, x2) = k in the left band, max(x, x2) = W - 1 - (k - left)
+  // in the right one.
+  const bool in_left = k < p.left;
+  const int low = in_left ? k : p.width - 1 - (k - p.left) - abs(d);  // min(x, x2)
+  const int high = low + abs(d);                                       // max(x, x2)
+  const int x = d >= 0 ? high : low, x2 = x - d;
+  if (low < 0 || high >= p.width) return;
+  if (!in_left && low < p.left) return;  // in both bands: the left one has it
+
+  const int py = p.row_begin + row;
+  int total = 0;
+  if (in_left) {
+    // Cropped at the left exactly for the stumps with left extent > low, a prefix of
+    // by_left; past it only a right crop remains, impossible while high < W - right.
+    for (uint s = 0u; s < p.stump_count; ++s) {
+      const Stump st = by_left[s];
+      if (max(0, -st.x0) <= low && high < p.width - p.right) break;
+      total += cropped_test(st, x, x2, py);
+    }
+  } else {
+    // low >= left: never cropped at the left; at the right exactly for the stumps with
+    // right extent > W - 1 - high, a prefix of by_right.
+    for (uint s = 0u; s < p.stump_count; ++s) {
+      const Stump st = by_right[s];
+      if (max(0, st.x1 - 1) <= p.width - 1 - high) break;
+      total += cropped_test(st, x, x2, py);
+    }
+  }
+  if (total != 0) acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(c)] += total;
+}
