@@ -14,12 +14,19 @@
 #include "stump.inc"
 
 layout(local_size_x = 64) in;
+layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 
 #include "stump_struct.inc"
 
-layout(std430, binding = 0) readonly buffer Integral1 { uint sums1[]; };
-layout(std430, binding = 1) readonly buffer Integral2 { uint sums2[]; };
-layout(std430, binding = 2) readonly buffer Stumps { Stump stumps[]; };
+// The integral images as texel buffers and the stumps, which every invocation reads at
+// the same index, as a uniform buffer: lavapipe gathers texel fetches and loads a
+// uniform buffer at a uniform index once, where it turns every storage-buffer load into
+// a branchy loop over the invocations.
+layout(binding = 0) uniform usamplerBuffer sums1;
+layout(binding = 1) uniform usamplerBuffer sums2;
+layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };
+#define SUMS1(i) texelFetch(sums1, int(i)).r
+#define SUMS2(i) texelFetch(sums2, int(i)).r
 layout(std430, binding = 3) readonly buffer Candidates { ivec2 candidates[]; };
 layout(std430, binding = 4) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
 
@@ -57,8 +64,8 @@ void main() {
     const Box b1 = box_at(p1x, p1y, w, p.grid_width, p.grid_height);
     const Box b2 = box_at(p2x, p2y, w, p.grid_width, p.grid_height);
     const uint base = s.channel * plane;
-    const int sum1 = MB_BOX_SUM(sums1, base, p.grid_width, b1);
-    const int sum2 = MB_BOX_SUM(sums2, base, p.grid_width, b2);
+    const int sum1 = MB_BOX_SUM_BY(SUMS1, base, p.grid_width, b1);
+    const int sum2 = MB_BOX_SUM_BY(SUMS2, base, p.grid_width, b2);
     total += stump_value(sum1, sum2, box_area(b1), s.threshold, s.absolute != 0u, s.a, s.b);
   }
   const uint at = uint(gl_GlobalInvocationID.y) * uint(p.width) * p.candidate_count + item;
