@@ -38,8 +38,10 @@ SoftAssignKernel::SoftAssignKernel(const vk::Context& context, std::uint64_t bin
 const vk::ComputePipeline& SoftAssignKernel::pipeline(int vec4s) {
   auto it = pipelines_.find(vec4s);
   if (it == pipelines_.end())
-    it = pipelines_.emplace(vec4s, vk::ComputePipeline(context_, {"soft_assign", 4, sizeof(Push),
-                                                                   {static_cast<std::uint32_t>(vec4s)}}))
+    it = pipelines_
+             .emplace(vec4s, vk::ComputePipeline(context_, {"soft_assign", 4, sizeof(Push), {static_cast<std::uint32_t>(vec4s)},
+                                                            {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32G32B32A32_SFLOAT),
+                                                             vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32G32B32A32_SFLOAT)}}))
              .first;
   return it->second;
 }

@@ -19,8 +19,10 @@ layout(constant_id = 0) const int DIMS4 = 4;  // descriptor size in vec4s, after
 const int NEAREST = 8;
 const uint WEIGHT_ONE = 256u;
 
-layout(std430, binding = 0) readonly buffer Descriptors { vec4 descriptors[]; };  // [pixel][DIMS4]
-layout(std430, binding = 1) readonly buffer Centres { vec4 centres[]; };          // [word][DIMS4]
+// The inputs as texel buffers of vec4s: lavapipe gathers texel fetches across the
+// invocations, where it turns every storage-buffer load into a branchy loop over them.
+layout(binding = 0) uniform samplerBuffer descriptors;  // [pixel][DIMS4]
+layout(binding = 1) uniform samplerBuffer centres;      // [word][DIMS4]
 layout(std430, binding = 2) writeonly buffer Words { uint words_out[]; };         // [pixel][8]
 layout(std430, binding = 3) writeonly buffer Weights { uint weights_out[]; };     // [pixel][8]
 
@@ -38,7 +40,7 @@ void main() {
   // The descriptor is read once, into registers (DIMS4 is a constant, so the unrolled
   // loops index it with constants).
   vec4 descriptor[DIMS4];
-  [[unroll]] for (int i = 0; i < DIMS4; ++i) descriptor[i] = descriptors[x + uint(i)];
+  [[unroll]] for (int i = 0; i < DIMS4; ++i) descriptor[i] = texelFetch(descriptors, int(x) + i);
   float best_d2[NEAREST];
   uint best_word[NEAREST];
   [[unroll]] for (int j = 0; j < NEAREST; ++j) {
@@ -49,7 +51,7 @@ void main() {
     const uint c = uint(w) * uint(DIMS4);
     float d = 0.0;
     [[unroll]] for (int i = 0; i < DIMS4; ++i) {
-      const vec4 diff = descriptor[i] - centres[c + uint(i)];
+      const vec4 diff = descriptor[i] - texelFetch(centres, int(c) + i);
       d += diff.x * diff.x;
       d += diff.y * diff.y;
       d += diff.z * diff.z;

@@ -123,9 +123,9 @@ void CommandStream::dispatch(const ComputePipeline& pipeline, std::span<const Bu
     const char* range_limit = "maxStorageBufferRange";
     const char* alignment_limit = "minStorageBufferOffsetAlignment";
     if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
-      constexpr VkDeviceSize kTexelBytes = 4;  // ReadOnlyBinding: 32-bit formats
-      if (bytes % kTexelBytes != 0) throw std::invalid_argument(name + " is not a whole number of 32-bit texels");
-      max_bytes = VkDeviceSize{info.max_texel_buffer_elements} * kTexelBytes;
+      const VkDeviceSize texel = texel_bytes(pipeline.desc().read_only(static_cast<std::uint32_t>(i))->format);
+      if (bytes % texel != 0) throw std::invalid_argument(name + " is not a whole number of texels");
+      max_bytes = VkDeviceSize{info.max_texel_buffer_elements} * texel;
       alignment = info.min_texel_buffer_offset_alignment;
       range_limit = "maxTexelBufferElements", alignment_limit = "minTexelBufferOffsetAlignment";
     } else if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER) {

@@ -8,6 +8,18 @@
 
 namespace matchboost::vk {
 
+std::uint32_t texel_bytes(VkFormat format) {
+  switch (format) {
+    case VK_FORMAT_R32_UINT:
+    case VK_FORMAT_R32_SINT:
+    case VK_FORMAT_R32_SFLOAT: return 4;
+    case VK_FORMAT_R32G32B32A32_UINT:
+    case VK_FORMAT_R32G32B32A32_SINT:
+    case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
+    default: return 0;
+  }
+}
+
 const ReadOnlyBinding* PipelineDesc::read_only(std::uint32_t binding) const {
   for (const ReadOnlyBinding& r : read_only_bindings)
     if (r.binding == binding) return &r;
@@ -30,9 +42,9 @@ ComputePipeline::ComputePipeline(const Context& context, PipelineDesc desc) : de
     if (r.binding >= desc_.bindings)
       throw std::invalid_argument(desc_.shader + ": read-only binding " + std::to_string(r.binding) + " outside its " +
                                   std::to_string(desc_.bindings) + " bindings");
-    if ((r.type == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) != (r.format != VK_FORMAT_UNDEFINED))
+    if ((r.type == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) != (texel_bytes(r.format) != 0))
       throw std::invalid_argument(desc_.shader + ": binding " + std::to_string(r.binding) +
-                                  ": a texel buffer needs a format, a uniform buffer has none");
+                                  ": a texel buffer needs one of the 32-bit formats, a uniform buffer none");
   }
   std::vector<VkDescriptorSetLayoutBinding> bindings(desc_.bindings);
   for (std::uint32_t i = 0; i < desc_.bindings; ++i) {

@@ -21,13 +21,17 @@ namespace matchboost::vk {
 struct ReadOnlyBinding {
   std::uint32_t binding = 0;
   VkDescriptorType type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;  // or VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
-  VkFormat format = VK_FORMAT_UNDEFINED;                      // a texel buffer's format, 32 bits per texel
+  VkFormat format = VK_FORMAT_UNDEFINED;                      // a texel buffer's format (texel_bytes)
 
   static ReadOnlyBinding uniform(std::uint32_t binding) { return {binding, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_FORMAT_UNDEFINED}; }
   static ReadOnlyBinding texels(std::uint32_t binding, VkFormat format) {
     return {binding, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, format};
   }
 };
+
+// Bytes per texel of the texel-buffer formats the kernels use (one or four 32-bit
+// components); 0 for any other format.
+std::uint32_t texel_bytes(VkFormat format);
 
 struct PipelineDesc {
   PipelineDesc(std::string shader_stem, std::uint32_t buffers, std::uint32_t push_bytes,
