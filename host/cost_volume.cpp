@@ -75,7 +75,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   // multiples of both offset alignments (each at most 256 bytes): segments are padded to
   // them and split in multiples of them.
   const std::size_t alignment_stumps =
-      stump_alignment(std::max(info.min_storage_buffer_offset_alignment, info.min_uniform_buffer_offset_alignment));
+      stump_alignment(info.binding_offset_alignment());
   const std::size_t stumps_per_dispatch =
       (std::min<std::size_t>(budget == 0 ? std::size_t{1} << 20 : budget - 64,
                              info.max_uniform_buffer_range / sizeof(GpuStump)) /

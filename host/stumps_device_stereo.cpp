@@ -108,7 +108,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   // Both passes read a block's stumps from a uniform buffer.
   per_dispatch = std::min<std::size_t>(per_dispatch, info.max_uniform_buffer_range / sizeof(GpuStump));
   const std::size_t alignment =
-      stump_alignment(std::max(info.min_storage_buffer_offset_alignment, info.min_uniform_buffer_offset_alignment));
+      stump_alignment(info.binding_offset_alignment());
   if (per_dispatch < alignment)
     throw std::runtime_error("cost volume: the loop budget allows fewer stumps per dispatch than one aligned group");
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);

@@ -17,8 +17,10 @@
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Filtered { float filtered[]; };  // [pixel - first][moments][labels]
-layout(std430, binding = 1) readonly buffer Slopes { vec2 slopes[]; };       // [pixel]: plane slope, labels per pixel
+// Read-only inputs as texel buffers (see lattice_splat.comp).
+layout(binding = 0) uniform samplerBuffer filtered;  // [pixel - first][moments][labels]
+layout(binding = 1) uniform samplerBuffer slopes;    // [pixel]: plane slope, labels per pixel
+#define FILTERED(i) texelFetch(filtered, int(i)).r
 layout(std430, binding = 2) writeonly buffer Messages { float messages[]; }; // [pixel - first][labels]
 
 layout(push_constant) uniform Push {
@@ -44,19 +46,19 @@ void main() {
   const uint out_at = k * labels;
   for (int l = t0; l < t1; ++l) messages[out_at + uint(l)] = 0.0;
 
-  const vec2 slope = p.planar != 0u ? slopes[pixel] : vec2(0.0);
+  const vec2 slope = p.planar != 0u ? texelFetch(slopes, int(pixel)).xy : vec2(0.0);
   const float xi = float(int(pixel) % p.width) - 0.5 * float(p.width - 1);
   const float yi = float(int(pixel) / p.width) - 0.5 * float(p.height - 1);
   for (int source = 0; source < p.labels; ++source) {
-    const float a = filtered[f + uint(source)];
+    const float a = FILTERED(f + uint(source));
     if (!(a > MB_CRF_NEGLIGIBLE_MASS)) continue;
     float shift = 0.0, variance = 0.0;
     if (p.planar != 0u) {
       const uint s = f + uint(source);
-      const float ex = filtered[s + labels] / a, ey = filtered[s + 2u * labels] / a;
-      const float vxx = filtered[s + 3u * labels] / a - ex * ex;
-      const float vxy = filtered[s + 4u * labels] / a - ex * ey;
-      const float vyy = filtered[s + 5u * labels] / a - ey * ey;
+      const float ex = FILTERED(s + labels) / a, ey = FILTERED(s + 2u * labels) / a;
+      const float vxx = FILTERED(s + 3u * labels) / a - ex * ex;
+      const float vxy = FILTERED(s + 4u * labels) / a - ex * ey;
+      const float vyy = FILTERED(s + 5u * labels) / a - ey * ey;
       shift = slope.x * (ex - xi) + slope.y * (ey - yi);
       variance = max(0.0, slope.x * slope.x * vxx + 2.0 * slope.x * slope.y * vxy + slope.y * slope.y * vyy);
     }

@@ -16,8 +16,9 @@ struct Decision {
   int label;
 };
 
-layout(std430, binding = 0) readonly buffer Unary { float unary[]; };       // [pixel - first][labels]
-layout(std430, binding = 1) readonly buffer Messages { float messages[]; }; // [pixel - first][labels]
+// Read-only inputs as texel buffers (see lattice_splat.comp).
+layout(binding = 0) uniform samplerBuffer unary;     // [pixel - first][labels]
+layout(binding = 1) uniform samplerBuffer messages;  // [pixel - first][labels]
 layout(std430, binding = 2) buffer Marginals { float q[]; };                // [pixel - first][labels]
 layout(std430, binding = 3) writeonly buffer Decisions { Decision decisions[]; };  // [pixel - first]
 
@@ -29,9 +30,9 @@ layout(push_constant) uniform Push {
 } p;
 
 float energy(uint at) {
-  const float u = unary[at];
+  const float u = texelFetch(unary, int(at)).r;
   if (isinf(u)) return u;
-  return p.use_messages != 0u ? u - p.weight * messages[at] : u;
+  return p.use_messages != 0u ? u - p.weight * texelFetch(messages, int(at)).r : u;
 }
 
 void main() {

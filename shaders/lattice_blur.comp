@@ -8,8 +8,9 @@
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Neighbours { ivec2 neighbours[]; };  // [lattice point][direction]: (up, down), -1 absent
-layout(std430, binding = 1) readonly buffer In { float lattice_in[]; };          // [lattice point][count]
+// Read-only inputs as texel buffers (see lattice_splat.comp).
+layout(binding = 0) uniform isamplerBuffer neighbours;  // [lattice point][direction]: (up, down), -1 absent
+layout(binding = 1) uniform samplerBuffer lattice_in;   // [lattice point][count]
 layout(std430, binding = 2) writeonly buffer Out { float lattice_out[]; };
 
 layout(push_constant) uniform Push {
@@ -23,9 +24,9 @@ void main() {
   const uint at = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (at >= p.lattice_points * p.count) return;
   const uint m = at / p.count, c = at % p.count;
-  const ivec2 n = neighbours[m * p.directions + p.direction];
-  const float a = n.x >= 0 ? lattice_in[uint(n.x) * p.count + c] : 0.0;
-  const float b = n.y >= 0 ? lattice_in[uint(n.y) * p.count + c] : 0.0;
-  precise float blurred = 0.5 * lattice_in[at] + 0.25 * (a + b);
+  const ivec2 n = texelFetch(neighbours, int(m * p.directions + p.direction)).xy;
+  const float a = n.x >= 0 ? texelFetch(lattice_in, int(uint(n.x) * p.count + c)).r : 0.0;
+  const float b = n.y >= 0 ? texelFetch(lattice_in, int(uint(n.y) * p.count + c)).r : 0.0;
+  precise float blurred = 0.5 * texelFetch(lattice_in, int(at)).r + 0.25 * (a + b);
   lattice_out[at] = blurred;
 }

@@ -11,10 +11,11 @@
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Vertices { int vertices[]; };      // [point][d+1] lattice point indices
-layout(std430, binding = 1) readonly buffer Weights { float weights[]; };      // [point][d+1]
-layout(std430, binding = 2) readonly buffer Lattice { float lattice[]; };      // [lattice point][count]
-layout(std430, binding = 3) readonly buffer Normaliser { float normaliser[]; };  // [point]
+// Read-only inputs as texel buffers (see lattice_splat.comp).
+layout(binding = 0) uniform isamplerBuffer vertices;   // [point][d+1] lattice point indices
+layout(binding = 1) uniform samplerBuffer weights;     // [point][d+1]
+layout(binding = 2) uniform samplerBuffer lattice;     // [lattice point][count]
+layout(binding = 3) uniform samplerBuffer normaliser;  // [point]
 layout(std430, binding = 4) writeonly buffer Out { float out_values[]; };      // [point - first_point][out_stride]
 
 layout(push_constant) uniform Push {
@@ -34,8 +35,8 @@ void main() {
   precise float sum = 0.0;
   for (uint r = 0u; r < p.vertices_per_point; ++r) {
     const uint slot = point * p.vertices_per_point + r;
-    sum += weights[slot] * lattice[uint(vertices[slot]) * p.count + c];
+    sum += texelFetch(weights, int(slot)).r * texelFetch(lattice, int(uint(texelFetch(vertices, int(slot)).r) * p.count + c)).r;
   }
-  precise float mean = sum / normaliser[point];
+  precise float mean = sum / texelFetch(normaliser, int(point)).r;
   out_values[k * p.out_stride + p.out_offset + c] = mean;
 }

@@ -21,10 +21,12 @@
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer Ranges { ivec2 ranges[]; };     // per lattice point: entries [x, y) of this pass
-layout(std430, binding = 1) readonly buffer Entries { int entries[]; };     // point * (d+1) + vertex slot, sorted
-layout(std430, binding = 2) readonly buffer Weights { float weights[]; };   // barycentric weight per (point, slot)
-layout(std430, binding = 3) readonly buffer Values { float values[]; };     // [point - first_point][stride]
+// Read-only inputs as texel buffers (lavapipe gathers texel fetches across invocations,
+// where it loads from a storage buffer in a branchy loop over them).
+layout(binding = 0) uniform isamplerBuffer ranges;  // per lattice point: entries [x, y) of this pass
+layout(binding = 1) uniform isamplerBuffer entries;  // point * (d+1) + vertex slot, sorted
+layout(binding = 2) uniform samplerBuffer weights;   // barycentric weight per (point, slot)
+layout(binding = 3) uniform samplerBuffer values;    // [point - first_point][stride]
 layout(std430, binding = 4) buffer Lattice { float lattice[]; };            // [lattice point][count]
 
 layout(push_constant) uniform Push {
@@ -61,12 +63,12 @@ void main() {
   if (at >= p.lattice_points * p.count) return;
   const uint m = at / p.count, c = at % p.count;
   precise float sum = p.accumulate != 0u ? lattice[at] : 0.0;
-  const ivec2 range = ranges[m];
+  const ivec2 range = texelFetch(ranges, int(m)).xy;
   for (int e = range.x; e < range.y; ++e) {
-    const int entry = entries[e];
+    const int entry = texelFetch(entries, e).r;
     const int point = entry / p.vertices;
-    precise float value = moment_factor(point) * values[uint(point - p.first_point) * p.stride + p.channel_offset + c];
-    sum += weights[entry] * value;
+    precise float value = moment_factor(point) * texelFetch(values, int(uint(point - p.first_point) * p.stride + p.channel_offset + c)).r;
+    sum += texelFetch(weights, entry).r * value;
   }
   lattice[at] = sum;
 }

@@ -73,10 +73,15 @@ DeviceLattice::DeviceLattice(const vk::Context& context, const PermutohedralLatt
       lattice_points_(lattice.lattice_points()),
       vertices_per_point_(static_cast<std::uint32_t>(lattice.dims() + 1)),
       chunks_(plan_point_chunks(points_, max_bytes_per_point, binding_limit_,
-                                context.info().min_storage_buffer_offset_alignment, "device lattice")),
-      splat_(context, {"lattice_splat", 5, sizeof(SplatPush), {}}),
-      blur_(context, {"lattice_blur", 3, sizeof(BlurPush), {}}),
-      slice_(context, {"lattice_slice", 5, sizeof(SlicePush), {}}) {
+                                context.info().binding_offset_alignment(), "device lattice")),
+      splat_(context, {"lattice_splat", 5, sizeof(SplatPush), {},
+                       {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32G32_SINT), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SINT),
+                        vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32_SFLOAT), vk::ReadOnlyBinding::texels(3, VK_FORMAT_R32_SFLOAT)}}),
+      blur_(context, {"lattice_blur", 3, sizeof(BlurPush), {},
+                      {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32G32_SINT), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SFLOAT)}}),
+      slice_(context, {"lattice_slice", 5, sizeof(SlicePush), {},
+                       {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_SINT), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SFLOAT),
+                        vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32_SFLOAT), vk::ReadOnlyBinding::texels(3, VK_FORMAT_R32_SFLOAT)}}) {
   if (loop_budget_ <= vertices_per_point_)
     throw std::runtime_error("device lattice: a loop budget of " + std::to_string(loop_budget_) +
                              " iterations cannot slice d + 1 = " + std::to_string(vertices_per_point_) + " vertices");
@@ -106,7 +111,7 @@ void DeviceLattice::build_passes(const PermutohedralLattice& lattice) {
   // are cut into rounds. Pass (chunk, round) gathers round `round` of every run.
   const std::span<const std::int32_t> begin = lattice.splat_begin(), entries = lattice.splat_entries();
   const auto d1 = static_cast<std::int32_t>(vertices_per_point_);
-  const std::size_t alignment = std::max<std::size_t>(context_.info().min_storage_buffer_offset_alignment, 8);
+  const std::size_t alignment = std::max<std::size_t>(context_.info().binding_offset_alignment(), 8);
   ranges_bytes_per_pass_ = (std::max<std::size_t>(lattice_points_, 1) * 8 + alignment - 1) / alignment * alignment;
   check_binds(ranges_bytes_per_pass_, binding_limit_, "the splat ranges of one pass");
   const std::int64_t budget = loop_budget_ - 1;  // the loop's exit test counts as one more

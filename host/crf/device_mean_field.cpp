@@ -53,8 +53,12 @@ DeviceMeanField::DeviceMeanField(const vk::Context& context, const CrfImage& ima
       colour_(image.colour.begin(), image.colour.end()),
       params_(params),
       moments_(params.planarity ? kMoments : 1),
-      messages_pipeline_(context, {"crf_messages", 3, sizeof(MessagesPush), {}}),
-      update_pipeline_(context, {"crf_update", 4, sizeof(UpdatePush), {}}) {
+      messages_pipeline_(context, {"crf_messages", 3, sizeof(MessagesPush), {},
+                                   {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_SFLOAT),
+                                    vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32G32_SFLOAT)}}),
+      update_pipeline_(context, {"crf_update", 4, sizeof(UpdatePush), {},
+                                 {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_SFLOAT),
+                                  vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SFLOAT)}}) {
   const std::size_t n = image.pixels();
   if (labels < 1 || image.width < 1 || image.height < 1 || image.colour.size() != 3 * n)
     throw std::invalid_argument("device mean field: an image of " + std::to_string(image.width) + "x" +

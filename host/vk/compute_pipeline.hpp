@@ -29,7 +29,7 @@ struct ReadOnlyBinding {
   }
 };
 
-// Bytes per texel of the texel-buffer formats the kernels use (one or four 32-bit
+// Bytes per texel of the texel-buffer formats the kernels use (one, two or four 32-bit
 // components); 0 for any other format.
 std::uint32_t texel_bytes(VkFormat format);
 

@@ -188,6 +188,12 @@ VkDeviceSize DeviceInfo::largest_binding() const {
   return limit;
 }
 
+VkDeviceSize DeviceInfo::binding_offset_alignment() const {
+  // Each is a power of two, so the largest is a multiple of the others.
+  return std::max({min_storage_buffer_offset_alignment, min_uniform_buffer_offset_alignment,
+                   min_texel_buffer_offset_alignment, VkDeviceSize{1}});
+}
+
 std::vector<DeviceInfo> list_devices() {
   VkInstance instance = create_instance(false);
   std::vector<DeviceInfo> infos;

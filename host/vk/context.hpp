@@ -51,6 +51,8 @@ struct DeviceInfo {
   // more than maxTexelBufferElements 32-bit texels, so that any of them can be read
   // as a texel buffer.
   VkDeviceSize largest_binding() const;
+  // An offset alignment that suits every kind of binding (storage, uniform, texel).
+  VkDeviceSize binding_offset_alignment() const;
 };
 
 struct ContextOptions {
