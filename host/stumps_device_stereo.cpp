@@ -105,7 +105,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     per_dispatch = (budget - kIterationsOnce) / kIterationsPerStump;
   }
   if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
-  // Both passes read a block's stumps from a uniform buffer.
+  // All three passes read a block's stumps from a uniform buffer.
   per_dispatch = std::min<std::size_t>(per_dispatch, info.max_uniform_buffer_range / sizeof(GpuStump));
   const std::size_t alignment =
       stump_alignment(info.binding_offset_alignment());

@@ -135,13 +135,13 @@ TEST_F(CostVolumeEquivalence, StereoFlowAndChangeBitForBit) {
   }
 }
 
-// The two-pass stereo kernels on the device: disparity ranges wider than one
-// invocation's 16 and than the image, d_min < 0, odd sizes, every representation's
-// rectangles over every border, bands of 6 rows (most start inside a 4 x 4 cell: the
-// bags of words run on their cells, then cell_spread.comp) and blocks of at most 16
-// stumps so that both passes run many times, against the reference on the same
-// integral images.
-TEST_F(CostVolumeEquivalence, StereoTwoPassWideRangesBitForBit) {
+// The stereo kernels on the device (tables, uncropped tests, cropped tests): disparity
+// ranges wider than one invocation's 16 and than the image (the border bands overlap),
+// d_min < 0, odd sizes, every representation's rectangles over every border, bands of 6
+// rows (most start inside a 4 x 4 cell: the bags of words run on their cells, then
+// cell_spread.comp) and blocks of at most 16 stumps so that every pass runs many times,
+// against the reference on the same integral images.
+TEST_F(CostVolumeEquivalence, StereoPassesWideRangesBitForBit) {
   const Pair pair = make_pair(53, 37, 3);
   const RepresentationStack gpu1(pair.left, pair.config, StackPath::device, &vulkan());
   const RepresentationStack gpu2(pair.right, pair.config, StackPath::device, &vulkan());
