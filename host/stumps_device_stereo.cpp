@@ -107,10 +107,12 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
   // All three passes read a block's stumps from a uniform buffer.
   per_dispatch = std::min<std::size_t>(per_dispatch, info.max_uniform_buffer_range / sizeof(GpuStump));
-  const std::size_t alignment =
-      stump_alignment(info.binding_offset_alignment());
-  if (per_dispatch < alignment)
-    throw std::runtime_error("cost volume: the loop budget allows fewer stumps per dispatch than one aligned group");
+  // Groups start at aligned offsets, so a block is a whole number of aligned runs.
+  const std::size_t alignment = stump_alignment(info.binding_offset_alignment());
+  per_dispatch = per_dispatch / alignment * alignment;
+  if (per_dispatch == 0)
+    throw std::runtime_error(
+        "cost volume: the device's loop budget or uniform buffers allow fewer stumps per dispatch than one aligned group");
   const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);
   std::size_t largest_group = 1;
   for (const StumpGroup& g : packed.groups) largest_group = std::max(largest_group, g.count);
