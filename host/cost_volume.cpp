@@ -71,21 +71,8 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   if (rows_per_band > 0) band = std::min(band, rows_per_band);
   // The shader walks one group's stumps in one loop; keep it within the driver's budget.
   const std::uint32_t budget = info.max_shader_loop_iterations;
-  // A group's stumps are one uniform buffer binding; groups start at offsets that are
-  // multiples of both offset alignments (each at most 256 bytes): segments are padded to
-  // them and split in multiples of them.
-  const std::size_t alignment_stumps =
-      stump_alignment(info.binding_offset_alignment());
-  const std::size_t stumps_per_dispatch =
-      (std::min<std::size_t>(budget == 0 ? std::size_t{1} << 20 : budget - 64,
-                             info.max_uniform_buffer_range / sizeof(GpuStump)) /
-       alignment_stumps) *
-      alignment_stumps;
-  if (stumps_per_dispatch == 0)
-    throw std::runtime_error("cost volume: the device's uniform buffers or loop budget hold less than one aligned group of stumps");
-  const std::size_t block_bytes = stumps_per_dispatch * sizeof(GpuStump);
-
-  const StumpUpload packed = group_stumps(image1, image2, stumps, alignment_stumps, stumps_per_dispatch);
+  const StumpBlocks blocks = stump_blocks(info, budget == 0 ? std::size_t{1} << 20 : budget - 64);
+  const StumpUpload packed = group_stumps(image1, image2, stumps, blocks.alignment, blocks.per_group);
   const std::vector<GpuStump>& uploaded = packed.stumps;
   const std::vector<StumpGroup>& groups = packed.groups;
 
@@ -98,9 +85,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
     throw std::runtime_error("cost volume: " + std::to_string(cell_items_per_row) +
                              " cell-offset pairs per row exceed the device's workgroup limit");
 
-  // The uniform block holds stumps_per_dispatch stumps; every group binds that many
-  // bytes (the buffer has room for it past the last group) and reads its own count.
-  const vk::ComputePipeline pipeline(context, {"stumps", 5, sizeof(Push), {static_cast<std::uint32_t>(stumps_per_dispatch)},
+  const vk::ComputePipeline pipeline(context, {"stumps", 5, sizeof(Push), {static_cast<std::uint32_t>(blocks.per_group)},
                                                {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_UINT),
                                                 vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT), vk::ReadOnlyBinding::uniform(2)}});
   vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 8);
@@ -108,7 +93,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
   vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
   std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
   upload.flush(0, upload.size());
-  vk::Buffer device_stumps(context, stump_bytes + block_bytes, vk::MemoryUse::device);
+  vk::Buffer device_stumps(context, stump_bytes + blocks.bytes(), vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * row_bytes;
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
   vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
@@ -141,7 +126,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
       const std::array<vk::BufferRange, 5> bindings{
           {{g.chunk1.sums},
            {g.chunk2.sums},
-           {&device_stumps, g.first * sizeof(GpuStump), block_bytes},
+           {&device_stumps, g.first * sizeof(GpuStump), blocks.bytes()},
            {by_cells ? &cells.offsets() : &cells.candidates()},
            by_cells ? vk::BufferRange{&cells.sums(), 0, cell_band.bytes} : vk::BufferRange{&acc, 0, bytes}}};
       stream.dispatch(pipeline, bindings, &push, sizeof push,

@@ -6,6 +6,16 @@
 
 namespace matchboost {
 
+StumpBlocks stump_blocks(const vk::DeviceInfo& info, std::size_t loop_limit) {
+  StumpBlocks blocks;
+  blocks.alignment = stump_alignment(info.binding_offset_alignment());
+  const std::size_t limit = std::min<std::size_t>(loop_limit, info.max_uniform_buffer_range / sizeof(GpuStump));
+  blocks.per_group = limit / blocks.alignment * blocks.alignment;
+  if (blocks.per_group == 0)
+    throw std::runtime_error("cost volume: the device's loop budget or uniform buffers hold fewer stumps than one aligned group");
+  return blocks;
+}
+
 StumpUpload group_stumps(const RepresentationStack& image1, const RepresentationStack& image2,
                          const StumpsByRepresentation& stumps, std::size_t alignment_stumps, std::size_t max_per_group) {
   // Groups after the first of a chunk must start aligned too.

@@ -26,12 +26,26 @@ struct GpuStump {
 };
 static_assert(sizeof(GpuStump) == 48);
 
-// The smallest stump count whose bytes are a multiple of the device's
-// minStorageBufferOffsetAlignment (a power of two): groups start at multiples of it.
+// The smallest stump count whose bytes are a multiple of a binding offset alignment (a
+// power of two): groups start at multiples of it.
 inline std::size_t stump_alignment(std::uint64_t min_offset_alignment) {
   const std::size_t bytes = std::max<std::size_t>(1, static_cast<std::size_t>(min_offset_alignment));
   return bytes / std::gcd(bytes, sizeof(GpuStump));
 }
+
+// How the stump kernels bind a group: a uniform buffer of `per_group` stumps (the
+// shaders' BLOCK; a group reads only its own count, and the device buffer holds bytes()
+// more past its last group so that every binding has that size), at an offset that is
+// a multiple of `alignment` stumps.
+struct StumpBlocks {
+  std::size_t alignment = 1;
+  std::size_t per_group = 1;  // a multiple of alignment
+  std::size_t bytes() const { return per_group * sizeof(GpuStump); }
+};
+
+// At most `loop_limit` stumps (what one dispatch may loop over) and what
+// maxUniformBufferRange holds, rounded down to whole aligned runs; throws if that is none.
+StumpBlocks stump_blocks(const vk::DeviceInfo& info, std::size_t loop_limit);
 
 struct StumpGroup {
   int representation = 0;

@@ -105,32 +105,10 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     per_dispatch = (budget - kIterationsOnce) / kIterationsPerStump;
   }
   if (max_stumps_per_dispatch > 0) per_dispatch = std::min(per_dispatch, max_stumps_per_dispatch);
-  // All three passes read a block's stumps from a uniform buffer.
-  per_dispatch = std::min<std::size_t>(per_dispatch, info.max_uniform_buffer_range / sizeof(GpuStump));
-  // Groups start at aligned offsets, so a block is a whole number of aligned runs.
-  const std::size_t alignment = stump_alignment(info.binding_offset_alignment());
-  per_dispatch = per_dispatch / alignment * alignment;
-  if (per_dispatch == 0)
-    throw std::runtime_error(
-        "cost volume: the device's loop budget or uniform buffers allow fewer stumps per dispatch than one aligned group");
-  const StumpUpload packed = group_stumps(image1, image2, stumps, alignment, per_dispatch);
+  const StumpBlocks blocks = stump_blocks(info, per_dispatch);  // all three passes read a uniform block
+  const StumpUpload packed = group_stumps(image1, image2, stumps, blocks.alignment, blocks.per_group);
   std::size_t largest_group = 1;
   for (const StumpGroup& g : packed.groups) largest_group = std::max(largest_group, g.count);
-  // The border pass reads every group twice more, sorted by left and by right crop
-  // extent; those copies follow the packed stumps in the same buffer, aligned.
-  std::vector<GpuStump> uploaded = packed.stumps;
-  std::vector<std::array<std::size_t, 2>> border_first(packed.groups.size());
-  for (std::size_t k = 0; k < packed.groups.size(); ++k) {
-    const StumpGroup& g = packed.groups[k];
-    for (std::size_t side = 0; side < 2; ++side) {
-      uploaded.resize((uploaded.size() + alignment - 1) / alignment * alignment);
-      border_first[k][side] = uploaded.size();
-      uploaded.insert(uploaded.end(), packed.stumps.begin() + static_cast<std::ptrdiff_t>(g.first),
-                      packed.stumps.begin() + static_cast<std::ptrdiff_t>(g.first + g.count));
-      const std::span<GpuStump> copy = std::span<GpuStump>(uploaded).subspan(border_first[k][side], g.count);
-      side == 0 ? sort_by_left_crop_extent(copy) : sort_by_right_crop_extent(copy);
-    }
-  }
 
   // Bands: the accumulator and the tables of the largest group must fit one binding.
   const std::uint64_t acc_row_bytes = static_cast<std::uint64_t>(width) * n * sizeof(std::int32_t);
@@ -150,9 +128,37 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   StereoTarget on_pixels(info, width, d_min, candidates);
   StereoTarget on_cells(info, cells.grid_width(), -cells.cells().offsets.front().dx, cells.offset_count());
 
-  // The uniform block holds `per_dispatch` stumps; every group binds that many bytes
-  // (the buffer has room for it past the last group) and reads its own `count`.
-  const auto block = static_cast<std::uint32_t>(per_dispatch);
+  // What each group needs in every band. The border pass reads the group twice more,
+  // sorted by left and by right crop extent; those copies follow the packed stumps in
+  // the same buffer, aligned.
+  struct GroupPlan {
+    bool by_cells = false;
+    std::uint32_t sum_b = 0;  // of the group's b, wrapping like the accumulator
+    BorderZone zone;
+    std::array<std::size_t, 2> sorted_first{};  // by left, by right extent
+  };
+  std::vector<GpuStump> uploaded = packed.stumps;
+  std::vector<GroupPlan> plans(packed.groups.size());
+  for (std::size_t k = 0; k < packed.groups.size(); ++k) {
+    const StumpGroup& g = packed.groups[k];
+    const std::span<const GpuStump> group(packed.stumps.data() + g.first, g.count);
+    GroupPlan& plan = plans[k];
+    plan.by_cells = cell_of(image1, g.representation) > 1;
+    const int grid_width = plan.by_cells ? on_cells.width : on_pixels.width;
+    if (image1.shape(static_cast<Representation>(g.representation)).grid_width() != grid_width)
+      throw std::logic_error("cost volume: the stereo passes need a representation at cell 1 on its grid");
+    for (const GpuStump& s : group) plan.sum_b += static_cast<std::uint32_t>(s.b);
+    plan.zone = border_zone(group, grid_width);
+    for (std::size_t side = 0; side < 2; ++side) {
+      uploaded.resize((uploaded.size() + blocks.alignment - 1) / blocks.alignment * blocks.alignment);
+      plan.sorted_first[side] = uploaded.size();
+      uploaded.insert(uploaded.end(), group.begin(), group.end());
+      const std::span<GpuStump> copy = std::span<GpuStump>(uploaded).subspan(plan.sorted_first[side], g.count);
+      side == 0 ? sort_by_left_crop_extent(copy) : sort_by_right_crop_extent(copy);
+    }
+  }
+
+  const auto block = static_cast<std::uint32_t>(blocks.per_group);
   const vk::ReadOnlyBinding integral1 = vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_UINT);
   const vk::ReadOnlyBinding integral2 = vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT);
   const vk::ReadOnlyBinding stump_block = vk::ReadOnlyBinding::uniform(2);
@@ -165,7 +171,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
                 {integral1, integral2, stump_block, vk::ReadOnlyBinding::uniform(3)}});
   vk::CommandStream stream(context, 3 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
   const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
-  const std::size_t block_bytes = per_dispatch * sizeof(GpuStump);
+  const std::size_t block_bytes = blocks.bytes();
   vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
   std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
   upload.flush(0, upload.size());
@@ -193,38 +199,34 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     stream.fill_zero(cells.sums(), 0, cell_band.bytes);
     for (std::size_t k = 0; k < packed.groups.size(); ++k) {
       const StumpGroup& g = packed.groups[k];
-      const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
-      const bool by_cells = cell_of(image1, g.representation) > 1;
-      any_cells = any_cells || by_cells;
-      const StereoTarget& t = by_cells ? on_cells : on_pixels;
-      std::uint32_t sum_b = 0;
-      for (std::size_t i = g.first; i < g.first + g.count; ++i) sum_b += static_cast<std::uint32_t>(packed.stumps[i].b);
+      const GroupPlan& plan = plans[k];
+      const int grid_height = image1.shape(static_cast<Representation>(g.representation)).grid_height();
+      any_cells = any_cells || plan.by_cells;
+      const StereoTarget& t = plan.by_cells ? on_cells : on_pixels;
       const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), block_bytes};
       const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(t.rows) * 2u * static_cast<std::size_t>(t.width) * sizeof(float)};
       stream.barrier();  // the previous group's second pass has read the tables
-      if (shape.grid_width() != t.width)
-        throw std::logic_error("cost volume: the stereo passes need a representation at cell 1 on its grid");
-      const TablesPush tables_push{t.width, shape.grid_height(), t.row_begin, t.rows};
+      const TablesPush tables_push{t.width, grid_height, t.row_begin, t.rows};
       const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
                       {t.tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
       stream.barrier();
-      const StereoPush stereo_push{t.width, shape.grid_height(), static_cast<std::uint32_t>(g.count),
-                                   t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(sum_b)};
+      const StereoPush stereo_push{t.width, grid_height, static_cast<std::uint32_t>(g.count),
+                                   t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(plan.sum_b)};
       const std::array<vk::BufferRange, 3> stereo_bindings{{group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
       stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
                       {t.stereo_x, t.stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");
       stats.dispatches += 2;
-      const BorderZone zone = border_zone(std::span<const GpuStump>(packed.stumps).subspan(g.first, g.count), t.width);
+      const BorderZone& zone = plan.zone;
       if (zone.left + zone.right == 0) continue;  // nothing cropped
       stream.barrier();  // the accumulator entries were written by the second pass
-      const BorderPush border_push{t.width, shape.grid_height(), static_cast<std::uint32_t>(g.count), zone.left, zone.right,
+      const BorderPush border_push{t.width, grid_height, static_cast<std::uint32_t>(g.count), zone.left, zone.right,
                                    t.d_min, t.candidates, t.row_begin, t.rows};
       const std::array<vk::BufferRange, 5> border_bindings{
           {{g.chunk1.sums},
            {g.chunk2.sums},
-           {&device_stumps, border_first[k][0] * sizeof(GpuStump), block_bytes},
-           {&device_stumps, border_first[k][1] * sizeof(GpuStump), block_bytes},
+           {&device_stumps, plan.sorted_first[0] * sizeof(GpuStump), block_bytes},
+           {&device_stumps, plan.sorted_first[1] * sizeof(GpuStump), block_bytes},
            {t.acc, 0, t.acc_bytes}}};
       stream.dispatch(border_pipeline, border_bindings, &border_push, sizeof border_push,
                       {t.border_x, static_cast<std::uint32_t>(zone.left + zone.right), static_cast<std::uint32_t>(t.rows)},

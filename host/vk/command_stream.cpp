@@ -7,6 +7,31 @@
 
 namespace matchboost::vk {
 
+namespace {
+
+// The device limits a binding of one descriptor type must respect, with their names.
+struct BindingLimits {
+  VkDeviceSize max_bytes, alignment;
+  const char* range_name;
+  const char* alignment_name;
+};
+
+BindingLimits limits_for(const DeviceInfo& info, VkDescriptorType type, VkDeviceSize texel) {
+  switch (type) {
+    case VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER:
+      return {VkDeviceSize{info.max_texel_buffer_elements} * texel, info.min_texel_buffer_offset_alignment,
+              "maxTexelBufferElements", "minTexelBufferOffsetAlignment"};
+    case VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER:
+      return {info.max_uniform_buffer_range, info.min_uniform_buffer_offset_alignment, "maxUniformBufferRange",
+              "minUniformBufferOffsetAlignment"};
+    default:
+      return {info.max_storage_buffer_range, info.min_storage_buffer_offset_alignment, "maxStorageBufferRange",
+              "minStorageBufferOffsetAlignment"};
+  }
+}
+
+}  // namespace
+
 CommandStream::CommandStream(const Context& context, std::uint32_t max_dispatches)
     : context_(context), max_dispatches_(max_dispatches), timestamps_(context, 2 * max_dispatches + 8) {
   const VkDevice device = context.device();
@@ -118,29 +143,22 @@ void CommandStream::dispatch(const ComputePipeline& pipeline, std::span<const Bu
     writes[i].dstSet = set;
     writes[i].dstBinding = static_cast<std::uint32_t>(i);
     writes[i].descriptorCount = 1;
+    const ReadOnlyBinding* read_only = pipeline.desc().read_only(static_cast<std::uint32_t>(i));
     writes[i].descriptorType = pipeline.desc().descriptor_type(static_cast<std::uint32_t>(i));
-    VkDeviceSize max_bytes = info.max_storage_buffer_range, alignment = info.min_storage_buffer_offset_alignment;
-    const char* range_limit = "maxStorageBufferRange";
-    const char* alignment_limit = "minStorageBufferOffsetAlignment";
-    if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
-      const VkDeviceSize texel = texel_bytes(pipeline.desc().read_only(static_cast<std::uint32_t>(i))->format);
-      if (bytes % texel != 0) throw std::invalid_argument(name + " is not a whole number of texels");
-      max_bytes = VkDeviceSize{info.max_texel_buffer_elements} * texel;
-      alignment = info.min_texel_buffer_offset_alignment;
-      range_limit = "maxTexelBufferElements", alignment_limit = "minTexelBufferOffsetAlignment";
-    } else if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER) {
-      max_bytes = info.max_uniform_buffer_range, alignment = info.min_uniform_buffer_offset_alignment;
-      range_limit = "maxUniformBufferRange", alignment_limit = "minUniformBufferOffsetAlignment";
-    }
-    if (bytes > max_bytes)
-      throw std::runtime_error(name + " of " + std::to_string(bytes) + " bytes exceeds " + range_limit + " (" +
-                               std::to_string(max_bytes) + " bytes); the caller must split the work");
-    if (b.offset % alignment != 0) throw std::invalid_argument(name + " offset is not aligned to " + alignment_limit);
-    if (writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+    const bool texels = writes[i].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    const VkDeviceSize texel = texels ? texel_bytes(read_only->format) : 1;
+    if (bytes % texel != 0) throw std::invalid_argument(name + " is not a whole number of texels");
+    const BindingLimits limits = limits_for(info, writes[i].descriptorType, texel);
+    if (bytes > limits.max_bytes)
+      throw std::runtime_error(name + " of " + std::to_string(bytes) + " bytes exceeds " + limits.range_name + " (" +
+                               std::to_string(limits.max_bytes) + " bytes); the caller must split the work");
+    if (b.offset % limits.alignment != 0)
+      throw std::invalid_argument(name + " offset is not aligned to " + limits.alignment_name);
+    if (texels) {
       VkBufferViewCreateInfo view_info{};
       view_info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
       view_info.buffer = b.buffer->handle();
-      view_info.format = pipeline.desc().read_only(static_cast<std::uint32_t>(i))->format;
+      view_info.format = read_only->format;
       view_info.offset = b.offset;
       view_info.range = bytes;
       check(vkCreateBufferView(context_.device(), &view_info, nullptr, &view_handles[i]), "vkCreateBufferView");
