@@ -20,21 +20,25 @@ namespace matchboost {
 namespace {
 
 constexpr std::uint32_t kPixels = 8, kCandidates = 16;  // specialization constants of stumps_stereo.comp
+static_assert(kPixels % 4 == 0 && kCandidates % 4 == 0, "stumps_stereo.comp reads its tables as vec4s");
 constexpr std::uint32_t kTablesGroup = 64;              // local_size_x of stump_tables.comp
 constexpr std::uint32_t kStereoGroup = 8;               // local_size_x of stumps_stereo.comp
 constexpr std::uint32_t kBorderGroup = 8;               // local_size_x of stumps_stereo_border.comp
 constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
 
 // Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
-// per stump PIXELS + PIXELS + CANDIDATES - 1 loads, then PIXELS x CANDIDATES tests in
+// per stump the vec4 fetches, the PIXELS + PIXELS + CANDIDATES - 1 entries taken from them,
+// then PIXELS x CANDIDATES tests in
 // PIXELS outer iterations, plus the stump loop itself; once per invocation the zeroing
 // and the write-back. (The border pass loops over a block once.)
-constexpr std::uint32_t kIterationsPerStump = 1 + kPixels + (kPixels + kCandidates - 1) + kPixels + kPixels * kCandidates;
+constexpr std::uint32_t kWindow = kPixels + kCandidates - 1;  // table entries of image 2 per stump
+constexpr std::uint32_t kIterationsPerStump =
+    1 + kPixels / 4 + (kWindow + 3) / 4 + kPixels + kWindow + kPixels + kPixels * kCandidates;
 constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
 
 // All three passes run at cell 1, on a grid of width x height positions.
 struct TablesPush {
-  std::int32_t width, height, row_begin, rows;
+  std::int32_t width, height, row_begin, rows, shift, row1_floats, row2_floats;
 };
 struct BorderPush {
   std::int32_t width, height;
@@ -44,7 +48,27 @@ struct BorderPush {
 struct StereoPush {
   std::int32_t width, height;
   std::uint32_t stump_count;
-  std::int32_t d_min, candidate_count, row_begin, rows, sum_b;
+  std::int32_t d_min, candidate_count, row_begin, rows, sum_b, shift, row1_floats, row2_floats;
+};
+
+// The box-sum tables of one stump and row (stump_tables.comp): image 1's entries, x at
+// x, then image 2's, x2 at x2 + shift, each padded to whole vec4s. The shift makes the
+// window of x2 that an invocation of stumps_stereo.comp reads, which starts at
+// x - d - (CANDIDATES - 1) for the first x and d of its tile, start a vec4: x is a
+// multiple of 4 there and d = d_min + a multiple of CANDIDATES.
+struct TableLayout {
+  std::int32_t shift, row1_floats, row2_floats;
+
+  TableLayout(int width, int d_min)
+      : shift(((d_min + static_cast<int>(kCandidates) - 1) % 4 + 4) % 4),
+        row1_floats(round_up4(width)),
+        row2_floats(round_up4(width + shift)) {}
+  std::int32_t floats() const { return row1_floats + row2_floats; }
+  // The most any layout of a grid this wide takes (shift 3).
+  static std::uint64_t largest_floats(int width) { return static_cast<std::uint64_t>(round_up4(width) + round_up4(width + 3)); }
+
+ private:
+  static std::int32_t round_up4(int n) { return (n + 3) / 4 * 4; }
 };
 
 std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint32_t limit, const char* what) {
@@ -60,6 +84,7 @@ std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint
 // rows there and the accumulator they write.
 struct StereoTarget {
   int width, d_min, candidates;
+  TableLayout tables;
   std::uint32_t tables_x, stereo_x, stereo_y, border_x;  // workgroups of the passes
   int row_begin = 0, rows = 0;
   const vk::Buffer* acc = nullptr;
@@ -69,7 +94,9 @@ struct StereoTarget {
       : width(target_width),
         d_min(target_d_min),
         candidates(target_candidates),
-        tables_x(groups_for(static_cast<std::uint64_t>(width), kTablesGroup, info.max_workgroup_count[0], "pixels per row")),
+        tables(target_width, target_d_min),
+        tables_x(groups_for(static_cast<std::uint64_t>(tables.row2_floats), kTablesGroup, info.max_workgroup_count[0],
+                            "table entries per row")),
         stereo_x(groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
                             info.max_workgroup_count[0], "pixel tiles per row")),
         stereo_y(groups_for(static_cast<std::uint64_t>(candidates), kCandidates, info.max_workgroup_count[1],
@@ -112,7 +139,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
 
   // Bands: the accumulator and the tables of the largest group must fit one binding.
   const std::uint64_t acc_row_bytes = static_cast<std::uint64_t>(width) * n * sizeof(std::int32_t);
-  const std::uint64_t table_row_bytes = static_cast<std::uint64_t>(largest_group) * 2u * static_cast<std::uint64_t>(width) * sizeof(float);
+  const std::uint64_t table_row_bytes = largest_group * TableLayout::largest_floats(width) * sizeof(float);
   if (acc_row_bytes > limit || table_row_bytes > limit)
     throw std::runtime_error("cost volume: one row of the volume or of the stump tables exceeds the device's largest binding");
   int band = static_cast<int>(std::min<std::uint64_t>({limit / acc_row_bytes, limit / table_row_bytes,
@@ -165,7 +192,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {block}, {integral1, integral2, stump_block}});
   const vk::ComputePipeline stereo_pipeline(
       context, {"stumps_stereo", 3, sizeof(StereoPush), {kPixels, kCandidates, block},
-                {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SFLOAT)}});
+                {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32G32B32A32_SFLOAT)}});
   const vk::ComputePipeline border_pipeline(
       context, {"stumps_stereo_border", 5, sizeof(BorderPush), {block},
                 {integral1, integral2, stump_block, vk::ReadOnlyBinding::uniform(3)}});
@@ -204,15 +231,19 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       any_cells = any_cells || plan.by_cells;
       const StereoTarget& t = plan.by_cells ? on_cells : on_pixels;
       const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), block_bytes};
-      const vk::BufferRange tables_range{&tables, 0, g.count * static_cast<std::size_t>(t.rows) * 2u * static_cast<std::size_t>(t.width) * sizeof(float)};
+      const vk::BufferRange tables_range{
+          &tables, 0, g.count * static_cast<std::size_t>(t.rows) * static_cast<std::size_t>(t.tables.floats()) * sizeof(float)};
       stream.barrier();  // the previous group's second pass has read the tables
-      const TablesPush tables_push{t.width, grid_height, t.row_begin, t.rows};
+      const TablesPush tables_push{t.width,          grid_height,           t.row_begin,          t.rows,
+                                   t.tables.shift, t.tables.row1_floats, t.tables.row2_floats};
       const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
                       {t.tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
       stream.barrier();
-      const StereoPush stereo_push{t.width, grid_height, static_cast<std::uint32_t>(g.count),
-                                   t.d_min, t.candidates, t.row_begin, t.rows, static_cast<std::int32_t>(plan.sum_b)};
+      const StereoPush stereo_push{t.width,        grid_height,          static_cast<std::uint32_t>(g.count),
+                                   t.d_min,        t.candidates,         t.row_begin,
+                                   t.rows,         static_cast<std::int32_t>(plan.sum_b),
+                                   t.tables.shift, t.tables.row1_floats, t.tables.row2_floats};
       const std::array<vk::BufferRange, 3> stereo_bindings{{group_stumps_range, tables_range, {t.acc, 0, t.acc_bytes}}};
       stream.dispatch(stereo_pipeline, stereo_bindings, &stereo_push, sizeof stereo_push,
                       {t.stereo_x, t.stereo_y, static_cast<std::uint32_t>(t.rows)}, "stumps");

@@ -23,9 +23,9 @@ layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 layout(binding = 0) uniform usamplerBuffer sums1;
 layout(binding = 1) uniform usamplerBuffer sums2;
 layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };
-#define SUMS1(i) texelFetch(sums1, int(i)).r
-#define SUMS2(i) texelFetch(sums2, int(i)).r
-// [stump][row - row_begin][image][x]
+// Per stump and row: image 1's entries (x at x), then image 2's (x2 at x2 + shift), each
+// row a whole number of vec4s, so that the second pass reads them four at a time
+// (host/stumps_device_stereo.cpp has the layout).
 layout(std430, binding = 3) writeonly buffer Tables { float tables[]; };
 
 layout(push_constant) uniform Push {
@@ -33,25 +33,33 @@ layout(push_constant) uniform Push {
   int height;
   int row_begin;
   int rows;
+  int shift;        // where image 2's row starts, see above
+  int row1_floats;  // entries per stump and row of image 1 (a multiple of 4)
+  int row2_floats;  // of image 2 (a multiple of 4, at least row1_floats)
 } p;
 
+// The box sum of the y-cropped rectangle r at position x of one image's integral planes;
+// 0 where x is outside the grid or r is cropped in x there (the second pass does not
+// use those entries).
+float entry(usamplerBuffer sums, int x, int py, BoxRect r, uint base) {
+  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && x >= 0 && x < p.width && x >= -r.x0 && x <= p.width - r.x1;
+  if (!inside) return 0.0;
+  const Box b = box_at(x, py, r, p.width, p.height);
+#define MB_SUMS(i) texelFetch(sums, int(i)).r
+  return float(MB_BOX_SUM_BY(MB_SUMS, base, p.width, b));
+#undef MB_SUMS
+}
+
 void main() {
-  const int x = int(gl_GlobalInvocationID.x);
-  if (x >= p.width) return;
+  const int i = int(gl_GlobalInvocationID.x);  // entry within the row
+  if (i >= p.row2_floats) return;
   const int row = int(gl_GlobalInvocationID.y);
   const uint s = gl_WorkGroupID.z;  // one stump per workgroup layer: a uniform load
   const Stump st = stumps[s];
   const int py = p.row_begin + row;
   const BoxRect r = BoxRect(st.x0, max(st.y0, -py), st.x1, min(st.y1, p.height - py));
-  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && x >= -r.x0 && x <= p.width - r.x1;
-  float f1 = 0.0, f2 = 0.0;
-  if (inside) {
-    const Box b = box_at(x, py, r, p.width, p.height);
-    const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
-    f1 = float(MB_BOX_SUM_BY(SUMS1, base, p.width, b));
-    f2 = float(MB_BOX_SUM_BY(SUMS2, base, p.width, b));
-  }
-  const uint at = ((s * uint(p.rows) + uint(row)) * 2u) * uint(p.width) + uint(x);
-  tables[at] = f1;
-  tables[at + uint(p.width)] = f2;
+  const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
+  const uint at = (s * uint(p.rows) + uint(row)) * uint(p.row1_floats + p.row2_floats);
+  if (i < p.row1_floats) tables[at + uint(i)] = entry(sums1, i, py, r, base);
+  tables[at + uint(p.row1_floats + i)] = entry(sums2, i - p.shift, py, r, base);
 }

@@ -15,14 +15,15 @@
 //
 // Each invocation owns PIXELS consecutive positions x CANDIDATES consecutive disparities
 // of one row, kept in registers while the stumps stream past: per stump it reads PIXELS +
-// PIXELS + CANDIDATES - 1 table entries for PIXELS x CANDIDATES tests (lavapipe gathers
-// each load across the invocations, so loads per test set much of its speed). Those
+// PIXELS + CANDIDATES - 1 table entries, as vec4s, for PIXELS x CANDIDATES tests (lavapipe
+// gathers each fetch across the invocations, so fetches per test set much of its speed,
+// and a vec4 costs about what one float does). Those
 // loops are unrolled so the accumulators stay registers (an indexed private array
 // would live in memory). The host keeps a block within the driver's loop budget.
 
 layout(local_size_x = 8) in;
-layout(constant_id = 0) const int PIXELS = 8;
-layout(constant_id = 1) const int CANDIDATES = 16;
+layout(constant_id = 0) const int PIXELS = 8;       // a multiple of 4
+layout(constant_id = 1) const int CANDIDATES = 16;  // a multiple of 4
 layout(constant_id = 2) const int BLOCK = 1;  // stumps the uniform buffer holds
 
 #include "stump_struct.inc"
@@ -44,6 +45,9 @@ layout(push_constant) uniform Push {
   int row_begin;
   int rows;
   int sum_b;  // sum of the block's b, which every candidate inside the image gets
+  int shift;        // the tables' layout (stump_tables.comp): image 2's x2 sits at x2 + shift,
+  int row1_floats;  // chosen so that every invocation's window of f2 starts a vec4
+  int row2_floats;
 } p;
 
 void main() {
@@ -64,31 +68,48 @@ void main() {
     const int y0 = max(st.y0, -py), y1 = min(st.y1, p.height - py);
     if (y0 >= y1 || st.x0 >= st.x1) continue;  // empty common window in this row: b only
     precise const float threshold = st.threshold * float((st.x1 - st.x0) * (y1 - y0));
-    const uint row1 = (s * uint(p.rows) + uint(row)) * 2u * uint(p.width), row2 = row1 + uint(p.width);
+    // The stump's two table rows, in vec4s.
+    const int texels1 = int(((s * uint(p.rows) + uint(row)) * uint(p.row1_floats + p.row2_floats)) >> 2);
+    const int texels2 = texels1 + (p.row1_floats >> 2);
     // Positions where the rectangle is uncropped: [first, last].
     const int first = max(0, -st.x0), last = min(p.width - 1, p.width - st.x1);
     // The test from the tables for every candidate whose rectangle is uncropped at x and
-    // at x2 (both in [first, last], which lies inside the image); loads are clamped into
-    // the row and their values unused elsewhere.
+    // at x2 (both in [first, last], which lies inside the image). Per test the work is a subtraction, an
+    // and (|difference| clears the sign bit, `magnitude`), the comparison, two ands (a
+    // where x is uncropped, a mask where x2 is) and the addition: bit operations in place
+    // of selects, since lavapipe runs those on every test of every stump.
+    const uint magnitude = st.absolute != 0u ? 0x7fffffffu : 0xffffffffu;
+    // The tables are read four entries at a time (a quarter of the fetches): the tile's
+    // x start a vec4 since PIXELS is a multiple of 4, and its window of x2 does through
+    // the shift. Vec4s past either end of a row are clamped into it; they hold no entry
+    // a test uses.
+    vec4 near1[PIXELS / 4];
+    [[unroll]] for (int k = 0; k < PIXELS / 4; ++k)
+      near1[k] = texelFetch(tables, texels1 + min((tile_x >> 2) + k, (p.row1_floats >> 2) - 1));
+    vec4 near2[(PIXELS + CANDIDATES + 2) / 4];
+    const int window2 = (x2_lo + p.shift) >> 2;  // exact: x2_lo + shift is a multiple of 4
+    [[unroll]] for (int k = 0; k < (PIXELS + CANDIDATES + 2) / 4; ++k)
+      near2[k] = texelFetch(tables, texels2 + clamp(window2 + k, 0, (p.row2_floats >> 2) - 1));
     float f1[PIXELS];
+    int a_at[PIXELS];  // a where the rectangle is uncropped at x, else 0
     float f2[PIXELS + CANDIDATES - 1];
-    bool uncropped1[PIXELS];
-    bool uncropped2[PIXELS + CANDIDATES - 1];
+    int kept[PIXELS + CANDIDATES - 1];  // all ones where it is uncropped at x2, else 0
     [[unroll]] for (int i = 0; i < PIXELS; ++i) {
       const int x = tile_x + i;
-      uncropped1[i] = x >= first && x <= last;
-      f1[i] = texelFetch(tables, int(row1) + clamp(x, 0, p.width - 1)).r;
+      a_at[i] = x >= first && x <= last ? st.a : 0;
+      f1[i] = near1[i / 4][i % 4];
     }
     [[unroll]] for (int m = 0; m < PIXELS + CANDIDATES - 1; ++m) {
       const int x2 = x2_lo + m;
-      uncropped2[m] = x2 >= first && x2 <= last;
-      f2[m] = texelFetch(tables, int(row2) + clamp(x2, 0, p.width - 1)).r;
+      kept[m] = x2 >= first && x2 <= last ? -1 : 0;
+      f2[m] = near2[m / 4][m % 4];
     }
     [[unroll]] for (int i = 0; i < PIXELS; ++i)
       [[unroll]] for (int j = 0; j < CANDIDATES; ++j) {
-        precise const float signed_difference = f1[i] - f2[i - j + CANDIDATES - 1];
-        const float difference = st.absolute != 0u ? abs(signed_difference) : signed_difference;
-        total[i][j] += uncropped1[i] && uncropped2[i - j + CANDIDATES - 1] && difference > threshold ? st.a : 0;
+        const int m = i - j + CANDIDATES - 1;
+        precise const float signed_difference = f1[i] - f2[m];
+        const float difference = uintBitsToFloat(floatBitsToUint(signed_difference) & magnitude);
+        total[i][j] += (difference > threshold ? a_at[i] : 0) & kept[m];
       }
   }
 
