@@ -5,7 +5,7 @@
 // rectangle at every pixel of both images, as floats. The rectangle is cropped to the
 // rows of the common window (for stereo both positions share the row, so those rows
 // are the same at x1 and x2). Where a column of it falls outside the grid the entry is
-// 0 and unused: the second pass knows those pixels from the rectangle and evaluates
+// 0 and unused, as are the padding entries of the layout below: the second pass knows those pixels from the rectangle and evaluates
 // their candidates by the reference's rule (no NaN is relied on: devices need not keep it).
 // Reference: kernels_ref/stumps.cpp (these are its box sums over the common window
 // wherever the window is the y-cropped rectangle). Like the second pass it runs at cell
@@ -22,6 +22,8 @@ layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 // Read-only inputs as texel and uniform buffers (see stumps_stereo.comp).
 layout(binding = 0) uniform usamplerBuffer sums1;
 layout(binding = 1) uniform usamplerBuffer sums2;
+#define SUMS1(i) texelFetch(sums1, int(i)).r
+#define SUMS2(i) texelFetch(sums2, int(i)).r
 layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };
 // Per stump and row: image 1's entries (x at x), then image 2's (x2 at x2 + shift), each
 // row a whole number of vec4s, so that the second pass reads them four at a time
@@ -38,28 +40,27 @@ layout(push_constant) uniform Push {
   int row2_floats;  // of image 2 (a multiple of 4, at least row1_floats)
 } p;
 
-// The box sum of the y-cropped rectangle r at position x of one image's integral planes;
-// 0 where x is outside the grid or r is cropped in x there (the second pass does not
-// use those entries).
-float entry(usamplerBuffer sums, int x, int py, BoxRect r, uint base) {
-  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && x >= 0 && x < p.width && x >= -r.x0 && x <= p.width - r.x1;
-  if (!inside) return 0.0;
-  const Box b = box_at(x, py, r, p.width, p.height);
-#define MB_SUMS(i) texelFetch(sums, int(i)).r
-  return float(MB_BOX_SUM_BY(MB_SUMS, base, p.width, b));
-#undef MB_SUMS
-}
-
 void main() {
-  const int i = int(gl_GlobalInvocationID.x);  // entry within the row
-  if (i >= p.row2_floats) return;
+  const int x = int(gl_GlobalInvocationID.x);  // a position, for x < width
+  if (x >= p.row2_floats) return;
   const int row = int(gl_GlobalInvocationID.y);
   const uint s = gl_WorkGroupID.z;  // one stump per workgroup layer: a uniform load
   const Stump st = stumps[s];
   const int py = p.row_begin + row;
   const BoxRect r = BoxRect(st.x0, max(st.y0, -py), st.x1, min(st.y1, p.height - py));
-  const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
+  const bool inside = r.y0 < r.y1 && r.x0 < r.x1 && x < p.width && x >= -r.x0 && x <= p.width - r.x1;
+  float f1 = 0.0, f2 = 0.0;
+  if (inside) {
+    const Box b = box_at(x, py, r, p.width, p.height);
+    const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
+    f1 = float(MB_BOX_SUM_BY(SUMS1, base, p.width, b));
+    f2 = float(MB_BOX_SUM_BY(SUMS2, base, p.width, b));
+  }
+  // Every entry of both rows is written once: positions by their own invocation, image
+  // 2's first `shift` entries by invocations width .. width + shift - 1, the padding by
+  // the invocations at its index.
   const uint at = (s * uint(p.rows) + uint(row)) * uint(p.row1_floats + p.row2_floats);
-  if (i < p.row1_floats) tables[at + uint(i)] = entry(sums1, i, py, r, base);
-  tables[at + uint(p.row1_floats + i)] = entry(sums2, i - p.shift, py, r, base);
+  if (x < p.row1_floats) tables[at + uint(x)] = f1;
+  const int entry2 = x < p.width ? x + p.shift : x < p.width + p.shift ? x - p.width : x;
+  tables[at + uint(p.row1_floats + entry2)] = f2;
 }
