@@ -31,7 +31,9 @@ DeviceCells::DeviceCells(const vk::Context& context, std::span<const CandidateOf
       width_(width),
       height_(height),
       grid_width_(grid_width),
-      pipeline_(context, {"cell_spread", 4, sizeof(SpreadPush), {}}) {
+      pipeline_(context, {"cell_spread", 4, sizeof(SpreadPush), {},
+                          {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_SINT), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT),
+                           vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32G32_SINT)}}) {
   const int max_cell_rows = (max_band_rows + cell - 1) / cell + 1;  // a band that starts mid-cell touches one more
   const std::uint64_t sums_bytes = static_cast<std::uint64_t>(max_cell_rows) * static_cast<std::uint64_t>(grid_width) *
                                    cells_.offsets.size() * sizeof(std::int32_t);
@@ -71,16 +73,21 @@ void DeviceCells::upload(vk::CommandStream& stream) const {
 void DeviceCells::spread(vk::CommandStream& stream, int row_begin, int row_end, const vk::Buffer& acc,
                          VkDeviceSize acc_bytes) const {
   const Band b = band(row_begin, row_end);
-  const std::uint64_t items = static_cast<std::uint64_t>(width_) * candidates_.size();
-  const std::uint64_t groups = (items + kSpreadGroup - 1) / kSpreadGroup;
-  if (groups > context_->info().max_workgroup_count[0])
-    throw std::runtime_error("cost volume: " + std::to_string(items) + " pixel candidates per row exceed the device's workgroup limit");
+  const vk::DeviceInfo& info = context_->info();
+  const std::uint64_t groups = (candidates_.size() + kSpreadGroup - 1) / kSpreadGroup;
+  if (groups > info.max_workgroup_count[0] || static_cast<std::uint64_t>(width_) > info.max_workgroup_count[1] ||
+      static_cast<std::uint64_t>(row_end - row_begin) > info.max_workgroup_count[2])
+    throw std::runtime_error("cost volume: " + std::to_string(candidates_.size()) + " candidates, " + std::to_string(width_) +
+                             " pixels or " + std::to_string(row_end - row_begin) +
+                             " rows per band exceed the device's workgroup limits");
   const SpreadPush push{width_, height_, grid_width_, cells_.cell, static_cast<std::int32_t>(candidates_.size()),
                         offset_count(), row_begin, b.first_row};
   const std::array<vk::BufferRange, 4> bindings{{{&sums_, 0, b.bytes}, {&index_}, {&candidate_list_}, {&acc, 0, acc_bytes}}};
   stream.barrier();
   stream.dispatch(pipeline_, bindings, &push, sizeof push,
-                  {static_cast<std::uint32_t>(groups), static_cast<std::uint32_t>(row_end - row_begin), 1}, "cell spread");
+                  {static_cast<std::uint32_t>(groups), static_cast<std::uint32_t>(width_),
+                   static_cast<std::uint32_t>(row_end - row_begin)},
+                  "cell spread");
 }
 
 }  // namespace matchboost

@@ -5,13 +5,18 @@
 // stumps are evaluated once per cell and cell offset (a stump reads only the two
 // cells), then spread with this. Reference: kernels_ref/cell_candidates.hpp
 // (add_cell_sums); int32 additions wrap as there.
+//
+// An invocation per candidate; the pixel and the row are the workgroup's, so the cell
+// arithmetic (divisions by the cell size) is the same in every invocation of a
+// workgroup, and the read-only inputs are texel buffers (lavapipe scalarises per-lane
+// divisions and storage-buffer loads, see stumps_stereo.comp).
 
 layout(local_size_x = 64) in;
 
-layout(std430, binding = 0) readonly buffer CellSums { int cell_sums[]; };  // [cell row - cell_row_begin][cell column][offset]
-layout(std430, binding = 1) readonly buffer OffsetIndex { uint offset_index[]; };  // [(ry * cell + rx) * candidates + c]
-layout(std430, binding = 2) readonly buffer Candidates { ivec2 candidates[]; };   // (dx, dy)
-layout(std430, binding = 3) buffer Accumulator { int acc[]; };                    // [row - row_begin][x][candidate]
+layout(binding = 0) uniform isamplerBuffer cell_sums;     // [cell row - cell_row_begin][cell column][offset]
+layout(binding = 1) uniform usamplerBuffer offset_index;  // [(ry * cell + rx) * candidates + c]
+layout(binding = 2) uniform isamplerBuffer candidates;    // (dx, dy)
+layout(std430, binding = 3) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
 
 layout(push_constant) uniform Push {
   int width;
@@ -25,14 +30,15 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const uint item = gl_GlobalInvocationID.x;  // x * candidates + c
-  if (item >= uint(p.width) * uint(p.candidate_count)) return;
-  const int x = int(item / uint(p.candidate_count)), c = int(item % uint(p.candidate_count));
-  const int row = int(gl_GlobalInvocationID.y), y = p.row_begin + row;
-  const ivec2 x2 = ivec2(x, y) + candidates[c];
+  const int c = int(gl_GlobalInvocationID.x);
+  const int x = int(gl_WorkGroupID.y);
+  const int row = int(gl_WorkGroupID.z), y = p.row_begin + row;
+  if (c >= p.candidate_count) return;
+  const ivec2 x2 = ivec2(x, y) + texelFetch(candidates, c).xy;
   if (x2.x < 0 || x2.y < 0 || x2.x >= p.width || x2.y >= p.height) return;
-  const uint place = uint((y % p.cell) * p.cell + x % p.cell);
-  const uint cell_at = uint(y / p.cell - p.cell_row_begin) * uint(p.grid_width) + uint(x / p.cell);
-  acc[uint(row) * uint(p.width) * uint(p.candidate_count) + item] +=
-      cell_sums[cell_at * uint(p.offset_count) + offset_index[place * uint(p.candidate_count) + uint(c)]];
+  const int place = (y % p.cell) * p.cell + x % p.cell;
+  const int cell_at = (y / p.cell - p.cell_row_begin) * p.grid_width + x / p.cell;
+  const uint offset = texelFetch(offset_index, place * p.candidate_count + c).r;
+  acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(c)] +=
+      texelFetch(cell_sums, int(uint(cell_at) * uint(p.offset_count) + offset)).r;
 }
