@@ -44,7 +44,7 @@ void main() {
   const int x = int(gl_GlobalInvocationID.x);  // a position, for x < width
   if (x >= p.row2_floats) return;
   const int row = int(gl_GlobalInvocationID.y);
-  const uint s = gl_WorkGroupID.z;  // one stump per workgroup layer: a uniform load
+  const uint s = gl_WorkGroupID.z;  // one stump per workgroup layer
   const Stump st = stumps[s];
   const int py = p.row_begin + row;
   const BoxRect r = BoxRect(st.x0, max(st.y0, -py), st.x1, min(st.y1, p.height - py));

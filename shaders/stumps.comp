@@ -20,8 +20,8 @@ layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 
 // The integral images as texel buffers and the stumps, which every invocation reads at
 // the same index, as a uniform buffer: lavapipe gathers texel fetches and loads a
-// uniform buffer at a uniform index once, where it turns every storage-buffer load into
-// a branchy loop over the invocations.
+// uniform-buffer member lane by lane in straight code, where it turns every
+// storage-buffer load into a branchy loop over the invocations (see stumps_stereo.comp).
 layout(binding = 0) uniform usamplerBuffer sums1;
 layout(binding = 1) uniform usamplerBuffer sums2;
 layout(std140, binding = 2) uniform Stumps { Stump stumps[BLOCK]; };

@@ -29,9 +29,10 @@ layout(constant_id = 2) const int BLOCK = 1;  // stumps the uniform buffer holds
 #include "stump_struct.inc"
 
 // The read-only inputs are a uniform buffer for the stumps, which every invocation reads
-// at the same index, and a texel buffer for the tables: lavapipe loads a uniform buffer
-// at a uniform index once and gathers texel fetches across the invocations of a SIMD
-// batch, where it turns every storage-buffer load into a branchy loop over them.
+// at the same index, and a texel buffer for the tables: lavapipe gathers texel fetches
+// across the invocations of a SIMD batch and loads a uniform-buffer member lane by lane
+// in straight code (once only at a constant or push-constant index, which a loop counter
+// is not), where it turns every storage-buffer load into a branchy loop over them.
 layout(std140, binding = 0) uniform Stumps { Stump stumps[BLOCK]; };
 layout(binding = 1) uniform samplerBuffer tables;  // see stump_tables.comp
 layout(std430, binding = 2) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
