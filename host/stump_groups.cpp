@@ -35,7 +35,7 @@ StumpUpload group_stumps(const RepresentationStack& image1, const Representation
       for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
         if (s.channel >= chunks1[k].first && s.channel < chunks1[k].first + chunks1[k].count)
           out.stumps.push_back({s.rect.x0, s.rect.y0, s.rect.x1, s.rect.y1, s.channel - chunks1[k].first, s.threshold,
-                                s.a, s.b, s.absolute ? 1u : 0u, {}});
+                                s.a, s.b, s.absolute ? 1u : 0u, 0u, {}});
       for (std::size_t at = begin; at < out.stumps.size(); at += max_per_group)
         out.groups.push_back({r, chunks1[k], chunks2[k], at, std::min(max_per_group, out.stumps.size() - at)});
     }

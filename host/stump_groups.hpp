@@ -22,7 +22,8 @@ struct GpuStump {
   float threshold;
   std::int32_t a, b;
   std::uint32_t absolute;  // 1: the test is on |S1 - S2|
-  std::uint32_t padding[3];
+  std::uint32_t slot = 0;  // the stereo border pass's sorted copies: the stump's place in its group
+  std::uint32_t padding[2];
 };
 static_assert(sizeof(GpuStump) == 48);
 

@@ -38,7 +38,7 @@ constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
 
 // All three passes run at cell 1, on a grid of width x height positions.
 struct TablesPush {
-  std::int32_t width, height, row_begin, rows, shift, row1_floats, row2_floats;
+  std::int32_t width, height, row_begin, rows, shift, row1_floats, row2_floats, invocations;
 };
 struct BorderPush {
   std::int32_t width, height;
@@ -85,7 +85,7 @@ std::uint32_t groups_for(std::uint64_t items, std::uint32_t per_group, std::uint
 struct StereoTarget {
   int width, d_min, candidates;
   TableLayout tables;
-  std::uint32_t tables_x, stereo_x, stereo_y, border_x;  // workgroups of the passes
+  std::uint32_t stereo_x, stereo_y, border_x;  // workgroups of the passes
   int row_begin = 0, rows = 0;
   const vk::Buffer* acc = nullptr;
   VkDeviceSize acc_bytes = 0;
@@ -95,8 +95,6 @@ struct StereoTarget {
         d_min(target_d_min),
         candidates(target_candidates),
         tables(target_width, target_d_min),
-        tables_x(groups_for(static_cast<std::uint64_t>(tables.row2_floats), kTablesGroup, info.max_workgroup_count[0],
-                            "table entries per row")),
         stereo_x(groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
                             info.max_workgroup_count[0], "pixel tiles per row")),
         stereo_y(groups_for(static_cast<std::uint64_t>(candidates), kCandidates, info.max_workgroup_count[1],
@@ -140,9 +138,10 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   // Bands: the accumulator and the tables of the largest group must fit one binding.
   const std::uint64_t acc_row_bytes = static_cast<std::uint64_t>(width) * n * sizeof(std::int32_t);
   const std::uint64_t table_row_bytes = largest_group * TableLayout::largest_floats(width) * sizeof(float);
-  if (acc_row_bytes > limit || table_row_bytes > limit)
+  const std::uint64_t column_row_bytes = largest_group * 2u * (static_cast<std::uint64_t>(width) + 1) * sizeof(std::uint32_t);
+  if (acc_row_bytes > limit || table_row_bytes > limit || column_row_bytes > limit)
     throw std::runtime_error("cost volume: one row of the volume or of the stump tables exceeds the device's largest binding");
-  int band = static_cast<int>(std::min<std::uint64_t>({limit / acc_row_bytes, limit / table_row_bytes,
+  int band = static_cast<int>(std::min<std::uint64_t>({limit / acc_row_bytes, limit / table_row_bytes, limit / column_row_bytes,
                                                        info.max_workgroup_count[1], info.max_workgroup_count[2],
                                                        static_cast<std::uint64_t>(height), kMaxBandRows}));
   if (rows_per_band > 0) band = std::min(band, rows_per_band);
@@ -181,6 +180,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       plan.sorted_first[side] = uploaded.size();
       uploaded.insert(uploaded.end(), group.begin(), group.end());
       const std::span<GpuStump> copy = std::span<GpuStump>(uploaded).subspan(plan.sorted_first[side], g.count);
+      for (std::size_t i = 0; i < copy.size(); ++i) copy[i].slot = static_cast<std::uint32_t>(i);  // column sums' row
       side == 0 ? sort_by_left_crop_extent(copy) : sort_by_right_crop_extent(copy);
     }
   }
@@ -189,13 +189,13 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   const vk::ReadOnlyBinding integral1 = vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_UINT);
   const vk::ReadOnlyBinding integral2 = vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT);
   const vk::ReadOnlyBinding stump_block = vk::ReadOnlyBinding::uniform(2);
-  const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 4, sizeof(TablesPush), {block}, {integral1, integral2, stump_block}});
+  const vk::ComputePipeline tables_pipeline(context, {"stump_tables", 5, sizeof(TablesPush), {block}, {integral1, integral2, stump_block}});
   const vk::ComputePipeline stereo_pipeline(
       context, {"stumps_stereo", 3, sizeof(StereoPush), {kPixels, kCandidates, block},
                 {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32G32B32A32_SFLOAT)}});
   const vk::ComputePipeline border_pipeline(
-      context, {"stumps_stereo_border", 5, sizeof(BorderPush), {block},
-                {integral1, integral2, stump_block, vk::ReadOnlyBinding::uniform(3)}});
+      context, {"stumps_stereo_border", 4, sizeof(BorderPush), {block},
+                {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::uniform(1), vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32_UINT)}});
   vk::CommandStream stream(context, 3 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
   const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
   const std::size_t block_bytes = blocks.bytes();
@@ -205,6 +205,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   vk::Buffer device_stumps(context, stump_bytes + block_bytes, vk::MemoryUse::device);
   const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
   vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
+  vk::Buffer columns(context, static_cast<std::size_t>(band) * column_row_bytes, vk::MemoryUse::device);
   vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
   vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
   std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
@@ -233,12 +234,22 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       const vk::BufferRange group_stumps_range{&device_stumps, g.first * sizeof(GpuStump), block_bytes};
       const vk::BufferRange tables_range{
           &tables, 0, g.count * static_cast<std::size_t>(t.rows) * static_cast<std::size_t>(t.tables.floats()) * sizeof(float)};
-      stream.barrier();  // the previous group's second pass has read the tables
-      const TablesPush tables_push{t.width,          grid_height,           t.row_begin,          t.rows,
-                                   t.tables.shift, t.tables.row1_floats, t.tables.row2_floats};
-      const std::array<vk::BufferRange, 4> tables_bindings{{{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range}};
+      const vk::BufferRange columns_range{
+          &columns, 0, g.count * static_cast<std::size_t>(t.rows) * 2u * (static_cast<std::size_t>(t.width) + 1) * sizeof(std::uint32_t)};
+      // The tables pass writes every table entry and, from the corners it reads, the
+      // column sums from max(0, x0) to the grid's width (so a column x + x0 for x up to
+      // width - x0 <= width + left).
+      const int tables_invocations = std::max(t.tables.row2_floats, t.width + 1 + plan.zone.left);
+      stream.barrier();  // the previous group's second and third passes have read the tables
+      const TablesPush tables_push{t.width,        grid_height,          t.row_begin,          t.rows,
+                                   t.tables.shift, t.tables.row1_floats, t.tables.row2_floats, tables_invocations};
+      const std::array<vk::BufferRange, 5> tables_bindings{
+          {{g.chunk1.sums}, {g.chunk2.sums}, group_stumps_range, tables_range, columns_range}};
       stream.dispatch(tables_pipeline, tables_bindings, &tables_push, sizeof tables_push,
-                      {t.tables_x, static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)}, "stump tables");
+                      {groups_for(static_cast<std::uint64_t>(tables_invocations), kTablesGroup, info.max_workgroup_count[0],
+                                  "table entries per row"),
+                       static_cast<std::uint32_t>(t.rows), static_cast<std::uint32_t>(g.count)},
+                      "stump tables");
       stream.barrier();
       const StereoPush stereo_push{t.width,        grid_height,          static_cast<std::uint32_t>(g.count),
                                    t.d_min,        t.candidates,         t.row_begin,
@@ -253,11 +264,10 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       stream.barrier();  // the accumulator entries were written by the second pass
       const BorderPush border_push{t.width, grid_height, static_cast<std::uint32_t>(g.count), zone.left, zone.right,
                                    t.d_min, t.candidates, t.row_begin, t.rows};
-      const std::array<vk::BufferRange, 5> border_bindings{
-          {{g.chunk1.sums},
-           {g.chunk2.sums},
-           {&device_stumps, plan.sorted_first[0] * sizeof(GpuStump), block_bytes},
+      const std::array<vk::BufferRange, 4> border_bindings{
+          {{&device_stumps, plan.sorted_first[0] * sizeof(GpuStump), block_bytes},
            {&device_stumps, plan.sorted_first[1] * sizeof(GpuStump), block_bytes},
+           columns_range,
            {t.acc, 0, t.acc_bytes}}};
       stream.dispatch(border_pipeline, border_bindings, &border_push, sizeof border_push,
                       {t.border_x, static_cast<std::uint32_t>(zone.left + zone.right), static_cast<std::uint32_t>(t.rows)},

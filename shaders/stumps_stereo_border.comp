@@ -26,13 +26,11 @@ layout(constant_id = 0) const int BLOCK = 1;  // stumps the uniform buffer holds
 #include "stump_struct.inc"
 
 // Read-only inputs as texel and uniform buffers (see stumps_stereo.comp).
-layout(binding = 0) uniform usamplerBuffer sums1;
-layout(binding = 1) uniform usamplerBuffer sums2;
-layout(std140, binding = 2) uniform ByLeftExtent { Stump by_left[BLOCK]; };
-layout(std140, binding = 3) uniform ByRightExtent { Stump by_right[BLOCK]; };
-layout(std430, binding = 4) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
-#define SUMS1(i) texelFetch(sums1, int(i)).r
-#define SUMS2(i) texelFetch(sums2, int(i)).r
+layout(std140, binding = 0) uniform ByLeftExtent { Stump by_left[BLOCK]; };
+layout(std140, binding = 1) uniform ByRightExtent { Stump by_right[BLOCK]; };
+// The column sums of stump_tables.comp, [slot][row - row_begin][image][column].
+layout(binding = 2) uniform usamplerBuffer columns;
+layout(std430, binding = 3) buffer Accumulator { int acc[]; };  // [row - row_begin][x][candidate]
 
 layout(push_constant) uniform Push {
   int width;  // of the grid
@@ -46,17 +44,17 @@ layout(push_constant) uniform Push {
   int rows;
 } p;
 
-// The stump's value minus b where its test at (x, x2) is cropped, else 0.
-int cropped_test(Stump st, int x, int x2, int py) {
-  const int first = max(0, -st.x0), last = min(p.width - 1, p.width - st.x1);
-  if (x >= first && x <= last && x2 >= first && x2 <= last) return 0;  // stumps_stereo.comp has it
+// The stump's value minus b where its test at (x, x2) is cropped, else 0. The common
+// window lies inside the grid at both positions and its rows are the tables pass's (both
+// positions sit in row py), so each box is a difference of two column sums.
+int cropped_test(Stump st, int x, int x2, int py, int row) {
   const BoxRect w = common_window(x, py, x2, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.width, p.height);
+  if (w.x0 == st.x0 && w.x1 == st.x1) return 0;  // uncropped at both: stumps_stereo.comp has it
   if (window_is_empty(w)) return 0;
-  const Box b1 = box_at(x, py, w, p.width, p.height);
-  const Box b2 = box_at(x2, py, w, p.width, p.height);
-  const uint base = st.channel * uint(p.width + 1) * uint(p.height + 1);
-  return stump_value(MB_BOX_SUM_BY(SUMS1, base, p.width, b1), MB_BOX_SUM_BY(SUMS2, base, p.width, b2), box_area(b1),
-                     st.threshold, st.absolute != 0u, st.a, 0);
+  const int row1 = (int(st.slot) * p.rows + row) * 2 * (p.width + 1), row2 = row1 + p.width + 1;
+  const int sum1 = int(texelFetch(columns, row1 + x + w.x1).r - texelFetch(columns, row1 + x + w.x0).r);
+  const int sum2 = int(texelFetch(columns, row2 + x2 + w.x1).r - texelFetch(columns, row2 + x2 + w.x0).r);
+  return stump_value(sum1, sum2, (w.x1 - w.x0) * (w.y1 - w.y0), st.threshold, st.absolute != 0u, st.a, 0);
 }
 
 void main() {
@@ -82,7 +80,7 @@ void main() {
     for (uint s = 0u; s < p.stump_count; ++s) {
       const Stump st = by_left[s];
       if (max(0, -st.x0) <= low && high < p.width - p.right) break;
-      total += cropped_test(st, x, x2, py);
+      total += cropped_test(st, x, x2, py, row);
     }
   } else {
     // low >= left: never cropped at the left; at the right exactly for the stumps with
@@ -90,7 +88,7 @@ void main() {
     for (uint s = 0u; s < p.stump_count; ++s) {
       const Stump st = by_right[s];
       if (max(0, st.x1 - 1) <= p.width - 1 - high) break;
-      total += cropped_test(st, x, x2, py);
+      total += cropped_test(st, x, x2, py, row);
     }
   }
   if (total != 0) acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(c)] += total;

@@ -11,7 +11,7 @@ struct Stump {
   int a;
   int b;
   uint absolute;  // 1: the test is on |S1 - S2| (stump.inc)
-  uint padding0;
+  uint slot;  // the stereo border pass's sorted copies: the stump's place in its group
   uint padding1;
   uint padding2;
 };
