@@ -57,6 +57,21 @@ int cropped_test(Stump st, int x, int x2, int py, int row) {
   return stump_value(sum1, sum2, (w.x1 - w.x0) * (w.y1 - w.y0), st.threshold, st.absolute != 0u, st.a, 0);
 }
 
+// The same for a position of the left band where the left border crops the rectangle at
+// the lesser position low = min(x, x2) and nothing crops it on the right: the common
+// window is [-low, x1), so the lesser position's box is the columns [0, low + x1), one
+// column sum (C(0) = 0), and the greater one's [high - low, high + x1).
+int left_cropped_test(Stump st, int low, int high, bool image1_greater, int py, int row) {
+  const int y0 = max(st.y0, -py), y1 = min(st.y1, p.height - py);
+  if (y0 >= y1 || low + st.x1 <= 0) return 0;  // empty common window
+  const int row1 = (int(st.slot) * p.rows + row) * 2 * (p.width + 1), row2 = row1 + p.width + 1;
+  const int lesser_row = image1_greater ? row2 : row1, greater_row = image1_greater ? row1 : row2;
+  const int lesser = int(texelFetch(columns, lesser_row + low + st.x1).r);
+  const int greater = int(texelFetch(columns, greater_row + high + st.x1).r - texelFetch(columns, greater_row + high - low).r);
+  return stump_value(image1_greater ? greater : lesser, image1_greater ? lesser : greater, (low + st.x1) * (y1 - y0),
+                     st.threshold, st.absolute != 0u, st.a, 0);
+}
+
 void main() {
   const int c = int(gl_GlobalInvocationID.x);
   if (c >= p.candidate_count) return;
@@ -77,10 +92,15 @@ void main() {
   if (in_left) {
     // Cropped at the left exactly for the stumps with left extent > low, a prefix of
     // by_left; past it only a right crop remains, impossible while high < W - right.
-    for (uint s = 0u; s < p.stump_count; ++s) {
-      const Stump st = by_left[s];
-      if (max(0, -st.x0) <= low && high < p.width - p.right) break;
-      total += cropped_test(st, x, x2, py, row);
+    // (Both loops are written out: the one an invocation does not take ends at once.)
+    if (high < p.width - p.right) {
+      for (uint s = 0u; s < p.stump_count; ++s) {
+        const Stump st = by_left[s];
+        if (max(0, -st.x0) <= low) break;
+        total += left_cropped_test(st, low, high, d >= 0, py, row);
+      }
+    } else {
+      for (uint s = 0u; s < p.stump_count; ++s) total += cropped_test(by_left[s], x, x2, py, row);
     }
   } else {
     // low >= left: never cropped at the left; at the right exactly for the stumps with
