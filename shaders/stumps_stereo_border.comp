@@ -44,17 +44,27 @@ layout(push_constant) uniform Push {
   int rows;
 } p;
 
-// The stump's value minus b where its test at (x, x2) is cropped, else 0. The common
-// window lies inside the grid at both positions and its rows are the tables pass's (both
-// positions sit in row py), so each box is a difference of two column sums.
-int cropped_test(Stump st, int x, int x2, int py, int row) {
-  const BoxRect w = common_window(x, py, x2, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.width, p.height);
-  if (w.x0 == st.x0 && w.x1 == st.x1) return 0;  // uncropped at both: stumps_stereo.comp has it
+// Where image 1's column sums of the stump start, for this row; image 2's follow.
+int column_sums_of(Stump st, int row) {
+  return (int(st.slot) * p.rows + row) * 2 * (p.width + 1);
+}
+
+// The stump's value minus b on the common window w of the test at (x, x2), which lies
+// inside the grid at both positions and whose rows are the tables pass's (both
+// positions sit in the same row): each box is a difference of two column sums.
+int window_test(Stump st, int x, int x2, BoxRect w, int row) {
   if (window_is_empty(w)) return 0;
-  const int row1 = (int(st.slot) * p.rows + row) * 2 * (p.width + 1), row2 = row1 + p.width + 1;
+  const int row1 = column_sums_of(st, row), row2 = row1 + p.width + 1;
   const int sum1 = int(texelFetch(columns, row1 + x + w.x1).r - texelFetch(columns, row1 + x + w.x0).r);
   const int sum2 = int(texelFetch(columns, row2 + x2 + w.x1).r - texelFetch(columns, row2 + x2 + w.x0).r);
   return stump_value(sum1, sum2, (w.x1 - w.x0) * (w.y1 - w.y0), st.threshold, st.absolute != 0u, st.a, 0);
+}
+
+// The same where the test at (x, x2) is cropped, else 0.
+int cropped_test(Stump st, int x, int x2, int py, int row) {
+  const BoxRect w = common_window(x, py, x2, py, BoxRect(st.x0, st.y0, st.x1, st.y1), p.width, p.height);
+  if (w.x0 == st.x0 && w.x1 == st.x1) return 0;  // uncropped at both: stumps_stereo.comp has it
+  return window_test(st, x, x2, w, row);
 }
 
 // The same for a position of the left band where the left border crops the rectangle at
@@ -64,7 +74,7 @@ int cropped_test(Stump st, int x, int x2, int py, int row) {
 int left_cropped_test(Stump st, int low, int high, bool image1_greater, int py, int row) {
   const int y0 = max(st.y0, -py), y1 = min(st.y1, p.height - py);
   if (y0 >= y1 || low + st.x1 <= 0) return 0;  // empty common window
-  const int row1 = (int(st.slot) * p.rows + row) * 2 * (p.width + 1), row2 = row1 + p.width + 1;
+  const int row1 = column_sums_of(st, row), row2 = row1 + p.width + 1;
   const int lesser_row = image1_greater ? row2 : row1, greater_row = image1_greater ? row1 : row2;
   const int lesser = int(texelFetch(columns, lesser_row + low + st.x1).r);
   const int greater = int(texelFetch(columns, greater_row + high + st.x1).r - texelFetch(columns, greater_row + high - low).r);
@@ -104,11 +114,12 @@ void main() {
     }
   } else {
     // low >= left: never cropped at the left; at the right exactly for the stumps with
-    // right extent > W - 1 - high, a prefix of by_right.
+    // right extent > W - 1 - high, a prefix of by_right, where the common window is
+    // [x0, W - high).
     for (uint s = 0u; s < p.stump_count; ++s) {
       const Stump st = by_right[s];
       if (max(0, st.x1 - 1) <= p.width - 1 - high) break;
-      total += cropped_test(st, x, x2, py, row);
+      total += window_test(st, x, x2, BoxRect(st.x0, max(st.y0, -py), p.width - high, min(st.y1, p.height - py)), row);
     }
   }
   if (total != 0) acc[(uint(row) * uint(p.width) + uint(x)) * uint(p.candidate_count) + uint(c)] += total;
