@@ -27,10 +27,10 @@ constexpr std::uint32_t kBorderGroup = 8;               // local_size_x of stump
 constexpr int kMaxBandRows = 64;                        // keeps the tables buffer to tens of MiB
 
 // Loop iterations of stumps_stereo.comp, counting every loop as if it were not unrolled:
-// per stump the vec4 fetches, the PIXELS + PIXELS + CANDIDATES - 1 entries taken from them,
-// then PIXELS x CANDIDATES tests in
-// PIXELS outer iterations, plus the stump loop itself; once per invocation the zeroing
-// and the write-back. (The border pass loops over a block once.)
+// per stump the vec4 fetches, the PIXELS + PIXELS + CANDIDATES - 1 entries taken from
+// them, then PIXELS x CANDIDATES tests in PIXELS outer iterations, plus the stump loop
+// itself; once per invocation the zeroing and the write-back. (The border pass loops
+// over a block once.)
 constexpr std::uint32_t kWindow = kPixels + kCandidates - 1;  // table entries of image 2 per stump
 constexpr std::uint32_t kIterationsPerStump =
     1 + kPixels / 4 + (kWindow + 3) / 4 + kPixels + kWindow + kPixels + kPixels * kCandidates;
@@ -140,7 +140,8 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
   const std::uint64_t table_row_bytes = largest_group * TableLayout::largest_floats(width) * sizeof(float);
   const std::uint64_t column_row_bytes = largest_group * 2u * (static_cast<std::uint64_t>(width) + 1) * sizeof(std::uint32_t);
   if (acc_row_bytes > limit || table_row_bytes > limit || column_row_bytes > limit)
-    throw std::runtime_error("cost volume: one row of the volume or of the stump tables exceeds the device's largest binding");
+    throw std::runtime_error(
+        "cost volume: one row of the volume, of the stump tables or of their column sums exceeds the device's largest binding");
   int band = static_cast<int>(std::min<std::uint64_t>({limit / acc_row_bytes, limit / table_row_bytes, limit / column_row_bytes,
                                                        info.max_workgroup_count[1], info.max_workgroup_count[2],
                                                        static_cast<std::uint64_t>(height), kMaxBandRows}));

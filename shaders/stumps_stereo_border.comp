@@ -9,7 +9,9 @@
 // is cropped there, the stump's a where the reference's test holds
 // (kernels_ref/stumps.cpp; the rule is include/stump.inc; b is in stumps_stereo.comp's
 // sum). Tests in both bands are taken in the left one. Positions are grid columns, as
-// in the other two passes (cell 1).
+// in the other two passes (cell 1). A box over the common window is a difference of two
+// column sums C(c) = I(c, y1) - I(c, y0) (its rows are those stump_tables.comp sums
+// over, which writes them), two fetches instead of the integral image's four.
 //
 // Work only where something is cropped: the host binds the block twice, sorted by left
 // extent and by right extent, largest first, so the stumps cropped at a band position
