@@ -140,14 +140,16 @@ TEST_F(CostVolumeEquivalence, StereoFlowAndChangeBitForBit) {
 // d_min < 0, odd sizes, every representation's rectangles over every border, bands of 6
 // rows (most start inside a 4 x 4 cell: the bags of words run on their cells, then
 // cell_spread.comp) and blocks of at most 16 stumps so that every pass runs many times,
-// against the reference on the same integral images.
+// against the reference on the same integral images. The d_min of the ranges take every
+// value modulo 4, so every shift of the tables' layout runs (stumps_stereo.comp reads them
+// as vec4s).
 TEST_F(CostVolumeEquivalence, StereoPassesWideRangesBitForBit) {
   const Pair pair = make_pair(53, 37, 3);
   const RepresentationStack gpu1(pair.left, pair.config, StackPath::device, &vulkan());
   const RepresentationStack gpu2(pair.right, pair.config, StackPath::device, &vulkan());
   const RepresentationStack ref1 = RepresentationStack::from_integrals(gpu1), ref2 = RepresentationStack::from_integrals(gpu2);
   const StumpsByRepresentation stumps = random_stumps(ref1, 40, 11);
-  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{-60, -50}}) {
+  for (const auto& [d_min, d_max] : {std::pair{-7, 62}, std::pair{-60, -50}, std::pair{2, 21}, std::pair{3, 40}}) {
     SCOPED_TRACE("d " + std::to_string(d_min) + ".." + std::to_string(d_max));
     const std::vector<CandidateOffset> candidates = stereo_candidates(d_min, d_max);
     std::vector<std::int32_t> device(static_cast<std::size_t>(53 * 37) * candidates.size());
