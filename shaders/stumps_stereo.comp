@@ -67,7 +67,7 @@ void main() {
   for (uint s = 0u; s < p.stump_count; ++s) {
     const Stump st = stumps[s];
     const int y0 = max(st.y0, -py), y1 = min(st.y1, p.height - py);
-    if (y0 >= y1 || st.x0 >= st.x1) continue;  // empty common window in this row: b only
+    const int a = y0 >= y1 || st.x0 >= st.x1 ? 0 : st.a;  // an empty common window in this row: b only
     precise const float threshold = st.threshold * float((st.x1 - st.x0) * (y1 - y0));
     // The stump's two table rows, in vec4s.
     const int texels1 = int(((s * uint(p.rows) + uint(row)) * uint(p.row1_floats + p.row2_floats)) >> 2);
@@ -97,7 +97,7 @@ void main() {
     int kept[PIXELS + CANDIDATES - 1];  // all ones where it is uncropped at x2, else 0
     [[unroll]] for (int i = 0; i < PIXELS; ++i) {
       const int x = tile_x + i;
-      a_at[i] = x >= first && x <= last ? st.a : 0;
+      a_at[i] = x >= first && x <= last ? a : 0;
       f1[i] = near1[i / 4][i % 4];
     }
     [[unroll]] for (int m = 0; m < PIXELS + CANDIDATES - 1; ++m) {
