@@ -20,6 +20,9 @@
 // Invocations are numbered row by row over a 2-D grid of workgroups (x, then y), so that
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
+// d + 1, fixed per lattice: the entry's point is a division by a constant (multiply and
+// shift) instead of a per-lane integer division, which lavapipe runs lane by lane.
+layout(constant_id = 0) const int VERTICES = 1;
 
 // Read-only inputs as texel buffers (lavapipe gathers texel fetches across invocations,
 // where it loads from a storage buffer in a branchy loop over them).
@@ -35,7 +38,6 @@ layout(push_constant) uniform Push {
   uint stride;          // floats per point in Values
   uint channel_offset;  // first channel of the block within a point's values
   int first_point;      // point of Values[0]
-  int vertices;         // d + 1
   int moment;           // 0: 1, 1: x, 2: y, 3: x², 4: xy, 5: y²
   int width;            // image width and height, for the moments
   int height;
@@ -43,17 +45,21 @@ layout(push_constant) uniform Push {
 } p;
 
 float moment_factor(int point) {
-  if (p.moment == 0) return 1.0;
-  // Exact in float for any image below 2^23 pixels a side, as the reference's double.
-  const float x = float(point % p.width) - 0.5 * float(p.width - 1);
-  const float y = float(point / p.width) - 0.5 * float(p.height - 1);
-  precise float f;
-  switch (p.moment) {
-    case 1: f = x; break;
-    case 2: f = y; break;
-    case 3: f = x * x; break;
-    case 4: f = x * y; break;
-    default: f = y * y; break;
+  // A loop rather than an if, so that the divisions cost nothing where no moment is
+  // wanted: lavapipe runs both sides of a branch, but a loop only while an invocation
+  // takes it (p.moment is the same in all).
+  precise float f = 1.0;
+  for (int once = p.moment != 0 ? 0 : 1; once < 1; ++once) {
+    // Exact in float for any image below 2^23 pixels a side, as the reference's double.
+    const float x = float(point % p.width) - 0.5 * float(p.width - 1);
+    const float y = float(point / p.width) - 0.5 * float(p.height - 1);
+    switch (p.moment) {
+      case 1: f = x; break;
+      case 2: f = y; break;
+      case 3: f = x * x; break;
+      case 4: f = x * y; break;
+      default: f = y * y; break;
+    }
   }
   return f;
 }
@@ -66,7 +72,7 @@ void main() {
   const ivec2 range = texelFetch(ranges, int(m)).xy;
   for (int e = range.x; e < range.y; ++e) {
     const int entry = texelFetch(entries, e).r;
-    const int point = entry / p.vertices;
+    const int point = entry / VERTICES;
     precise float value = moment_factor(point) * texelFetch(values, int(uint(point - p.first_point) * p.stride + p.channel_offset + c)).r;
     sum += texelFetch(weights, entry).r * value;
   }

@@ -16,7 +16,7 @@ namespace {
 
 struct SplatPush {
   std::uint32_t lattice_points, count, stride, channel_offset;
-  std::int32_t first_point, vertices, moment, width, height;
+  std::int32_t first_point, moment, width, height;
   std::uint32_t accumulate;
 };
 struct BlurPush {
@@ -74,7 +74,7 @@ DeviceLattice::DeviceLattice(const vk::Context& context, const PermutohedralLatt
       vertices_per_point_(static_cast<std::uint32_t>(lattice.dims() + 1)),
       chunks_(plan_point_chunks(points_, max_bytes_per_point, binding_limit_,
                                 context.info().binding_offset_alignment(), "device lattice")),
-      splat_(context, {"lattice_splat", 5, sizeof(SplatPush), {},
+      splat_(context, {"lattice_splat", 5, sizeof(SplatPush), {static_cast<std::uint32_t>(lattice.dims() + 1)},
                        {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32G32_SINT), vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_SINT),
                         vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32_SFLOAT), vk::ReadOnlyBinding::texels(3, VK_FORMAT_R32_SFLOAT)}}),
       blur_(context, {"lattice_blur", 3, sizeof(BlurPush), {},
@@ -164,8 +164,8 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
   for (std::size_t p = 0; p < passes_.size(); ++p) {
     const Pass& pass = passes_[p];
     const SplatPush push{lattice_points, block.channels, block.in_stride, block.in_offset,
-                         static_cast<std::int32_t>(chunks_.first(pass.chunk)), static_cast<std::int32_t>(vertices_per_point_),
-                         block.moment, block.width, block.height, p == 0 ? 0u : 1u};
+                         static_cast<std::int32_t>(chunks_.first(pass.chunk)), block.moment, block.width, block.height,
+                         p == 0 ? 0u : 1u};
     const std::array<vk::BufferRange, 5> bindings{{{&ranges_, pass.ranges_offset, ranges_bytes_per_pass_},
                                                    {&entries_},
                                                    {&weights_},
