@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Permutohedral lattice, blur along one lattice direction: [1 2 1] / 4 with the two
 // neighbours along it (absent neighbours count as 0), out of place. Same arithmetic as
 // kernels_ref/permutohedral.cpp (`precise`: no fused multiply-adds). One invocation per
@@ -7,6 +8,7 @@
 // Invocations are numbered row by row over a 2-D grid of workgroups (x, then y), so that
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
+#include "division.inc"
 
 // Read-only inputs as texel buffers (see lattice_splat.comp).
 layout(binding = 0) uniform isamplerBuffer neighbours;  // [lattice point][direction]: (up, down), -1 absent
@@ -18,12 +20,14 @@ layout(push_constant) uniform Push {
   uint count;
   uint directions;  // d + 1
   uint direction;
+  uint count_magic;  // dividing by count (division.inc)
+  uint count_shift;
 } p;
 
 void main() {
   const uint at = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (at >= p.lattice_points * p.count) return;
-  const uint m = at / p.count, c = at % p.count;
+  const uint m = divide(at, p.count, p.count_magic, p.count_shift), c = at - m * p.count;
   const ivec2 n = texelFetch(neighbours, int(m * p.directions + p.direction)).xy;
   const float a = n.x >= 0 ? texelFetch(lattice_in, int(uint(n.x) * p.count + c)).r : 0.0;
   const float b = n.y >= 0 ? texelFetch(lattice_in, int(uint(n.y) * p.count + c)).r : 0.0;

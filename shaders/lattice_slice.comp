@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Permutohedral lattice, slice and normalise: every point reads the barycentric
 // combination of its simplex's d+1 vertices and divides it by the filtered constant 1
 // (the normaliser, computed with the lattice on the host), i.e. the kernel-weighted mean
@@ -10,6 +11,7 @@
 // Invocations are numbered row by row over a 2-D grid of workgroups (x, then y), so that
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
+#include "division.inc"
 
 // Read-only inputs as texel buffers (see lattice_splat.comp).
 layout(binding = 0) uniform isamplerBuffer vertices;   // [point][d+1] lattice point indices
@@ -25,12 +27,14 @@ layout(push_constant) uniform Push {
   uint out_stride;
   uint out_offset;  // where the block's channels start within a point's outputs
   uint vertices_per_point;
+  uint count_magic;  // dividing by count (division.inc)
+  uint count_shift;
 } p;
 
 void main() {
   const uint at = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (at >= p.points * p.count) return;
-  const uint k = at / p.count, c = at % p.count;
+  const uint k = divide(at, p.count, p.count_magic, p.count_shift), c = at - k * p.count;
   const uint point = p.first_point + k;
   precise float sum = 0.0;
   for (uint r = 0u; r < p.vertices_per_point; ++r) {

@@ -1,4 +1,5 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Permutohedral lattice, splat: every lattice point gathers the barycentric-weighted
 // values of the points in its simplices, in increasing point order, from a contribution
 // list sorted on the host (PermutohedralLattice::splat_entries). No atomics: the sum of
@@ -20,6 +21,7 @@
 // Invocations are numbered row by row over a 2-D grid of workgroups (x, then y), so that
 // more than maxComputeWorkGroupCount[0] x 64 of them can run in one dispatch.
 layout(local_size_x = 64) in;
+#include "division.inc"
 // d + 1, fixed per lattice: the entry's point is a division by a constant (multiply and
 // shift) instead of a per-lane integer division, which lavapipe runs lane by lane.
 layout(constant_id = 0) const int VERTICES = 1;
@@ -42,6 +44,8 @@ layout(push_constant) uniform Push {
   int width;            // image width and height, for the moments
   int height;
   uint accumulate;      // 0: first pass (start from 0), else add to the lattice
+  uint count_magic;     // dividing by count (division.inc)
+  uint count_shift;
 } p;
 
 float moment_factor(int point) {
@@ -67,7 +71,7 @@ float moment_factor(int point) {
 void main() {
   const uint at = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   if (at >= p.lattice_points * p.count) return;
-  const uint m = at / p.count, c = at % p.count;
+  const uint m = divide(at, p.count, p.count_magic, p.count_shift), c = at - m * p.count;
   precise float sum = p.accumulate != 0u ? lattice[at] : 0.0;
   const ivec2 range = texelFetch(ranges, int(m)).xy;
   for (int e = range.x; e < range.y; ++e) {

@@ -8,22 +8,26 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+
+#include "host/vk/shader_division.hpp"
 #include <stdexcept>
 
 namespace matchboost {
 
 namespace {
 
+// Each kernel numbers its invocations (point, channel), channel-fastest, and divides by
+// the block's channel count with vk::ShaderDivision (count_magic, count_shift).
 struct SplatPush {
   std::uint32_t lattice_points, count, stride, channel_offset;
   std::int32_t first_point, moment, width, height;
-  std::uint32_t accumulate;
+  std::uint32_t accumulate, count_magic, count_shift;
 };
 struct BlurPush {
-  std::uint32_t lattice_points, count, directions, direction;
+  std::uint32_t lattice_points, count, directions, direction, count_magic, count_shift;
 };
 struct SlicePush {
-  std::uint32_t first_point, points, count, out_stride, out_offset, vertices_per_point;
+  std::uint32_t first_point, points, count, out_stride, out_offset, vertices_per_point, count_magic, count_shift;
 };
 constexpr std::uint32_t kGroupSize = 64;  // local_size_x of the three lattice shaders
 // Channels per block at most: as the reference's channel block (it does not change any
@@ -90,7 +94,8 @@ DeviceLattice::DeviceLattice(const vk::Context& context, const PermutohedralLatt
   check_binds(lattice.neighbours().size_bytes(), binding_limit_, "the blur neighbours");
   block_channels_ = static_cast<int>(std::min<std::uint64_t>(
       {static_cast<std::uint64_t>(kMaxBlockChannels), binding_limit_ / (std::max<std::size_t>(lattice_points_, 1) * sizeof(float)),
-       static_cast<std::uint64_t>(std::numeric_limits<std::uint32_t>::max() / std::max<std::size_t>(lattice_points_, 1))}));
+       // Invocation numbers (point, channel) stay below 2^31, where vk::ShaderDivision is exact.
+       static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max() / std::max<std::size_t>({lattice_points_, points_, 1}))}));
   if (block_channels_ < 1) check_binds(lattice_points_ * sizeof(float), binding_limit_, "one channel of the lattice");
 
   vk::CommandStream stream(context, 1);
@@ -156,6 +161,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
       block.out_stride * sizeof(float) > block.out->size() / std::max<std::size_t>(points_, 1))
     throw std::invalid_argument("device lattice: the block's channels lie outside its buffers");
   const auto lattice_points = static_cast<std::uint32_t>(lattice_points_);
+  const vk::ShaderDivision by_count(block.channels);
   const VkDeviceSize lattice_bytes = lattice_points_ * block.channels * sizeof(float);
   const auto chunk_range = [&](const vk::Buffer* buffer, std::uint32_t stride, std::size_t chunk) {
     return vk::BufferRange{buffer, chunks_.first(chunk) * stride * sizeof(float), chunks_.size(chunk) * stride * sizeof(float)};
@@ -165,7 +171,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
     const Pass& pass = passes_[p];
     const SplatPush push{lattice_points, block.channels, block.in_stride, block.in_offset,
                          static_cast<std::int32_t>(chunks_.first(pass.chunk)), block.moment, block.width, block.height,
-                         p == 0 ? 0u : 1u};
+                         p == 0 ? 0u : 1u, by_count.magic, by_count.shift};
     const std::array<vk::BufferRange, 5> bindings{{{&ranges_, pass.ranges_offset, ranges_bytes_per_pass_},
                                                    {&entries_},
                                                    {&weights_},
@@ -177,7 +183,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
   const vk::Buffer* from = &lattice_a_;
   const vk::Buffer* to = &lattice_b_;
   for (std::uint32_t direction = 0; direction < vertices_per_point_; ++direction) {
-    const BlurPush push{lattice_points, block.channels, vertices_per_point_, direction};
+    const BlurPush push{lattice_points, block.channels, vertices_per_point_, direction, by_count.magic, by_count.shift};
     const std::array<vk::BufferRange, 3> bindings{{{&neighbours_}, {from, 0, lattice_bytes}, {to, 0, lattice_bytes}}};
     stream.dispatch(blur_, bindings, &push, sizeof push, grid_for(context_, lattice_points_ * block.channels), "lattice_blur");
     stream.barrier();
@@ -185,7 +191,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
   }
   for (std::size_t chunk = 0; chunk < chunks_.count(); ++chunk) {
     const SlicePush push{static_cast<std::uint32_t>(chunks_.first(chunk)), static_cast<std::uint32_t>(chunks_.size(chunk)),
-                         block.channels, block.out_stride, block.out_offset, vertices_per_point_};
+                         block.channels, block.out_stride, block.out_offset, vertices_per_point_, by_count.magic, by_count.shift};
     const std::array<vk::BufferRange, 5> bindings{{{&vertices_},
                                                    {&weights_},
                                                    {from, 0, lattice_bytes},
