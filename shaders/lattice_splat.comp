@@ -44,8 +44,10 @@ layout(push_constant) uniform Push {
   int width;            // image width and height, for the moments
   int height;
   uint accumulate;      // 0: first pass (start from 0), else add to the lattice
-  uint count_magic;     // dividing by count (division.inc)
+  uint count_magic;     // dividing by count and by width (division.inc)
   uint count_shift;
+  uint width_magic;
+  uint width_shift;
 } p;
 
 float moment_factor(int point) {
@@ -55,8 +57,9 @@ float moment_factor(int point) {
   precise float f = 1.0;
   for (int once = p.moment != 0 ? 0 : 1; once < 1; ++once) {
     // Exact in float for any image below 2^23 pixels a side, as the reference's double.
-    const float x = float(point % p.width) - 0.5 * float(p.width - 1);
-    const float y = float(point / p.width) - 0.5 * float(p.height - 1);
+    const int row = int(divide(uint(point), uint(p.width), p.width_magic, p.width_shift));
+    const float x = float(point - row * p.width) - 0.5 * float(p.width - 1);
+    const float y = float(row) - 0.5 * float(p.height - 1);
     switch (p.moment) {
       case 1: f = x; break;
       case 2: f = y; break;

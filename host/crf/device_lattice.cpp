@@ -21,7 +21,7 @@ namespace {
 struct SplatPush {
   std::uint32_t lattice_points, count, stride, channel_offset;
   std::int32_t first_point, moment, width, height;
-  std::uint32_t accumulate, count_magic, count_shift;
+  std::uint32_t accumulate, count_magic, count_shift, width_magic, width_shift;  // width: for the moments
 };
 struct BlurPush {
   std::uint32_t lattice_points, count, directions, direction, count_magic, count_shift;
@@ -161,7 +161,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
       block.out_stride * sizeof(float) > block.out->size() / std::max<std::size_t>(points_, 1))
     throw std::invalid_argument("device lattice: the block's channels lie outside its buffers");
   const auto lattice_points = static_cast<std::uint32_t>(lattice_points_);
-  const vk::ShaderDivision by_count(block.channels);
+  const vk::ShaderDivision by_count(block.channels), by_width(static_cast<std::uint32_t>(std::max(block.width, 1)));
   const VkDeviceSize lattice_bytes = lattice_points_ * block.channels * sizeof(float);
   const auto chunk_range = [&](const vk::Buffer* buffer, std::uint32_t stride, std::size_t chunk) {
     return vk::BufferRange{buffer, chunks_.first(chunk) * stride * sizeof(float), chunks_.size(chunk) * stride * sizeof(float)};
@@ -171,7 +171,7 @@ void DeviceLattice::record(vk::CommandStream& stream, const Block& block) {
     const Pass& pass = passes_[p];
     const SplatPush push{lattice_points, block.channels, block.in_stride, block.in_offset,
                          static_cast<std::int32_t>(chunks_.first(pass.chunk)), block.moment, block.width, block.height,
-                         p == 0 ? 0u : 1u, by_count.magic, by_count.shift};
+                         p == 0 ? 0u : 1u, by_count.magic, by_count.shift, by_width.magic, by_width.shift};
     const std::array<vk::BufferRange, 5> bindings{{{&ranges_, pass.ranges_offset, ranges_bytes_per_pass_},
                                                    {&entries_},
                                                    {&weights_},
