@@ -31,7 +31,7 @@ constexpr int kMaxBandRows = 64;                        // keeps the tables buff
 // them, then PIXELS x CANDIDATES tests in PIXELS outer iterations, plus the stump loop
 // itself; once per invocation the zeroing and the write-back. (The border pass loops
 // over a block once.)
-constexpr std::uint32_t kWindow = kPixels + kCandidates - 1;  // table entries of image 2 per stump
+constexpr std::uint32_t kWindow = kPixels + kCandidates - 1;  // table entries of image 2 per stump (WINDOW)
 constexpr std::uint32_t kIterationsPerStump =
     1 + kPixels / 4 + (kWindow + 3) / 4 + kPixels + kWindow + kPixels + kPixels * kCandidates;
 constexpr std::uint32_t kIterationsOnce = 2 * (kPixels + kPixels * kCandidates);
@@ -59,15 +59,16 @@ struct StereoPush {
 struct TableLayout {
   std::int32_t shift, row1_floats, row2_floats;
 
-  TableLayout(int width, int d_min)
-      : shift(((d_min + static_cast<int>(kCandidates) - 1) % 4 + 4) % 4),
-        row1_floats(round_up4(width)),
-        row2_floats(round_up4(width + shift)) {}
+  static TableLayout for_disparities(int width, int d_min) {
+    return TableLayout(width, ((d_min + static_cast<int>(kCandidates) - 1) % 4 + 4) % 4);
+  }
   std::int32_t floats() const { return row1_floats + row2_floats; }
   // The most any layout of a grid this wide takes (shift 3).
-  static std::uint64_t largest_floats(int width) { return static_cast<std::uint64_t>(round_up4(width) + round_up4(width + 3)); }
+  static std::uint64_t largest_floats(int width) { return static_cast<std::uint64_t>(TableLayout(width, 3).floats()); }
 
  private:
+  TableLayout(int width, int image2_shift)
+      : shift(image2_shift), row1_floats(round_up4(width)), row2_floats(round_up4(width + image2_shift)) {}
   static std::int32_t round_up4(int n) { return (n + 3) / 4 * 4; }
 };
 
@@ -94,7 +95,7 @@ struct StereoTarget {
       : width(target_width),
         d_min(target_d_min),
         candidates(target_candidates),
-        tables(target_width, target_d_min),
+        tables(TableLayout::for_disparities(target_width, target_d_min)),
         stereo_x(groups_for((static_cast<std::uint64_t>(width) + kPixels - 1) / kPixels, kStereoGroup,
                             info.max_workgroup_count[0], "pixel tiles per row")),
         stereo_y(groups_for(static_cast<std::uint64_t>(candidates), kCandidates, info.max_workgroup_count[1],

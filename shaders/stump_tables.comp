@@ -5,8 +5,9 @@
 // rectangle at every pixel of both images, as floats. The rectangle is cropped to the
 // rows of the common window (for stereo both positions share the row, so those rows
 // are the same at x1 and x2). Where a column of it falls outside the grid the entry is
-// 0 and unused, as are the padding entries of the layout below: the second pass knows those pixels from the rectangle and evaluates
-// their candidates by the reference's rule (no NaN is relied on: devices need not keep it).
+// 0 and unused, as are the padding entries of the layout below: the second pass knows
+// those pixels from the rectangle, and the border pass evaluates their candidates by the
+// reference's rule (no NaN is relied on: devices need not keep it).
 // Reference: kernels_ref/stumps.cpp (these are its box sums over the common window
 // wherever the window is the y-cropped rectangle). Like the second pass it runs at cell
 // 1 (pixels, or a bag of words' grid of cells), so a position is its grid column.

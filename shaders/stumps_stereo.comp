@@ -15,16 +15,18 @@
 //
 // Each invocation owns PIXELS consecutive positions x CANDIDATES consecutive disparities
 // of one row, kept in registers while the stumps stream past: per stump it reads PIXELS +
-// PIXELS + CANDIDATES - 1 table entries, as vec4s, for PIXELS x CANDIDATES tests (lavapipe
-// gathers each fetch across the invocations, so fetches per test set much of its speed,
-// and a vec4 costs about what one float does). Those
-// loops are unrolled so the accumulators stay registers (an indexed private array
-// would live in memory). The host keeps a block within the driver's loop budget.
+// WINDOW table entries, as vec4s, for PIXELS x CANDIDATES tests (lavapipe gathers each
+// fetch across the invocations, so fetches per test set much of its speed, and a vec4
+// costs about what one float does). Those loops are unrolled so the accumulators stay
+// registers (an indexed private array would live in memory). The host keeps a block
+// within the driver's loop budget.
 
 layout(local_size_x = 8) in;
 layout(constant_id = 0) const int PIXELS = 8;       // a multiple of 4
 layout(constant_id = 1) const int CANDIDATES = 16;  // a multiple of 4
 layout(constant_id = 2) const int BLOCK = 1;  // stumps the uniform buffer holds
+const int WINDOW = PIXELS + CANDIDATES - 1;   // positions x2 of a tile
+const int WINDOW_VEC4S = (WINDOW + 3) / 4;
 
 #include "stump_struct.inc"
 
@@ -75,10 +77,11 @@ void main() {
     // Positions where the rectangle is uncropped: [first, last].
     const int first = max(0, -st.x0), last = min(p.width - 1, p.width - st.x1);
     // The test from the tables for every candidate whose rectangle is uncropped at x and
-    // at x2 (both in [first, last], which lies inside the image). Per test the work is a subtraction, an
-    // and (|difference| clears the sign bit, `magnitude`), the comparison, two ands (a
-    // where x is uncropped, a mask where x2 is) and the addition: bit operations in place
-    // of selects, since lavapipe runs those on every test of every stump.
+    // at x2 (both in [first, last], which lies inside the image). Per test the work is a
+    // subtraction, an and (|difference| clears the sign bit, `magnitude`), the comparison,
+    // two ands (a where x is uncropped, a mask where x2 is) and the addition: bit
+    // operations in place of selects, since lavapipe runs those on every test of every
+    // stump.
     const uint magnitude = st.absolute != 0u ? 0x7fffffffu : 0xffffffffu;
     // The tables are read four entries at a time (a quarter of the fetches): the tile's
     // x start a vec4 since PIXELS is a multiple of 4, and its window of x2 does through
@@ -87,20 +90,20 @@ void main() {
     vec4 near1[PIXELS / 4];
     [[unroll]] for (int k = 0; k < PIXELS / 4; ++k)
       near1[k] = texelFetch(tables, texels1 + min((tile_x >> 2) + k, (p.row1_floats >> 2) - 1));
-    vec4 near2[(PIXELS + CANDIDATES + 2) / 4];
+    vec4 near2[WINDOW_VEC4S];
     const int window2 = (x2_lo + p.shift) >> 2;  // exact: x2_lo + shift is a multiple of 4
-    [[unroll]] for (int k = 0; k < (PIXELS + CANDIDATES + 2) / 4; ++k)
+    [[unroll]] for (int k = 0; k < WINDOW_VEC4S; ++k)
       near2[k] = texelFetch(tables, texels2 + clamp(window2 + k, 0, (p.row2_floats >> 2) - 1));
     float f1[PIXELS];
     int a_at[PIXELS];  // a where the rectangle is uncropped at x, else 0
-    float f2[PIXELS + CANDIDATES - 1];
-    int kept[PIXELS + CANDIDATES - 1];  // all ones where it is uncropped at x2, else 0
+    float f2[WINDOW];
+    int kept[WINDOW];  // all ones where it is uncropped at x2, else 0
     [[unroll]] for (int i = 0; i < PIXELS; ++i) {
       const int x = tile_x + i;
       a_at[i] = x >= first && x <= last ? a : 0;
       f1[i] = near1[i / 4][i % 4];
     }
-    [[unroll]] for (int m = 0; m < PIXELS + CANDIDATES - 1; ++m) {
+    [[unroll]] for (int m = 0; m < WINDOW; ++m) {
       const int x2 = x2_lo + m;
       kept[m] = x2 >= first && x2 <= last ? -1 : 0;
       f2[m] = near2[m / 4][m % 4];
