@@ -121,6 +121,22 @@ TEST(Boosting, SameSeedSameModelBitForBit) {
   EXPECT_NE(a, model::encode_model(training::train_matching_model(t.pairs, t.codebooks, t.config).model));
 }
 
+
+TEST(Boosting, MeanShareDecidesWhichRepresentationsAreDrawn) {
+  TinyTraining t;
+  t.config.boost.rounds = 10;
+  const auto mean_stumps = [&](double share) {
+    t.config.boost.mean_share = share;
+    int count = 0;
+    for (const model::Stump& s : training::train_matching_model(t.pairs, t.codebooks, t.config).model.stumps)
+      count += s.representation == Representation::texton_mean ? 1 : 0;
+    return count;
+  };
+  EXPECT_EQ(mean_stumps(1.0), 10);
+  EXPECT_EQ(mean_stumps(0.0), 0);
+  t.config.boost.mean_share = 1.5;
+  EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, t.config), std::invalid_argument);
+}
 TEST(Boosting, ResumedRunEqualsUninterruptedRun) {
   TinyTraining t;
   t.config.boost.rounds = 12;

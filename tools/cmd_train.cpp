@@ -68,6 +68,8 @@ int run_train(std::span<char* const> args) {
   parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
   parser.option("absolute", "F", "1", "share of drawn dimensions tested on |Phi1 - Phi2| instead of Phi1 - Phi2 (paper: the\n"
                 "alternative when systematic errors are alike in both images)");
+  parser.option("mean-share", "F", "", "share of drawn dimensions from the 17 average texton responses, the rest from the bags\n"
+                "of words (default: all five representations alike, as the paper draws)");
   parser.option("near-negatives", "F", "0", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
@@ -114,6 +116,7 @@ int run_train(std::span<char* const> args) {
   config.sampling.margin = parser.get_double("margin");
   config.sampling.near_fraction = parser.get_double("near-negatives");
   config.boost.absolute_fraction = parser.get_double("absolute");
+  if (!parser.get("mean-share").empty()) config.boost.mean_share = parser.get_double("mean-share");
   config.sampling.near_band = parser.get_int("near-band");
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");

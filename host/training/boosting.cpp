@@ -17,19 +17,24 @@ std::int32_t to_fixed(double v) { return static_cast<std::int32_t>(std::lround(v
 
 std::vector<FeatureDimension> draw_dimensions(const RectangleSets& rectangles,
                                               const std::array<std::uint32_t, kRepresentations>& channels,
-                                              std::uint64_t seed, double absolute_fraction, int round, int attempt,
-                                              int count) {
+                                              const BoostParams& params, int round, int attempt, int count) {
   // Round m's first draw uses stream m of the seed; redraws (attempt > 0) streams above 2^32.
   const std::uint64_t stream = static_cast<std::uint64_t>(round) + (static_cast<std::uint64_t>(attempt) << 32);
-  codebook::SplitMix64 rng(codebook::derive_seed(seed, stream));
+  codebook::SplitMix64 rng(codebook::derive_seed(params.seed, stream));
   std::vector<FeatureDimension> out;
   for (int k = 0; k < count; ++k) {
-    const auto r = static_cast<std::size_t>(rng.below(kRepresentations));
+    std::size_t r = 0;
+    if (!params.mean_share)
+      r = static_cast<std::size_t>(rng.below(kRepresentations));
+    else if (rng.unit() < *params.mean_share)
+      r = static_cast<std::size_t>(Representation::texton_mean);
+    else
+      r = static_cast<std::size_t>(rng.below(kBagsOfWords));
     FeatureDimension d;
     d.representation = static_cast<Representation>(r);
     d.rectangle = static_cast<std::uint32_t>(rng.below(rectangles[r].size()));
     d.channel = static_cast<std::uint32_t>(rng.below(channels[r]));
-    d.absolute = absolute_fraction > 0.0 && rng.unit() < absolute_fraction;
+    d.absolute = params.absolute_fraction > 0.0 && rng.unit() < params.absolute_fraction;
     out.push_back(d);
   }
   return out;
@@ -70,7 +75,8 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
            const std::array<std::uint32_t, kRepresentations>& channels, const BoostParams& params, BoostState& state,
            const std::function<bool(const BoostState&)>& on_round) {
   if (params.rounds < 0 || params.dimensions_per_round < 1 || params.max_thresholds < 1 ||
-      !(params.absolute_fraction >= 0.0 && params.absolute_fraction <= 1.0))
+      !(params.absolute_fraction >= 0.0 && params.absolute_fraction <= 1.0) ||
+      (params.mean_share && !(*params.mean_share >= 0.0 && *params.mean_share <= 1.0)))
     throw std::invalid_argument("boosting parameters out of range");
   for (std::size_t r = 0; r < kRepresentations; ++r)
     if (rectangles[r].empty() || channels[r] == 0) throw std::invalid_argument("boosting: a representation has no rectangle or channel");
@@ -88,8 +94,7 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
     for (int attempt = 0; !best.valid; ++attempt) {
       if (attempt == 100) throw std::runtime_error("boosting: 100 draws of feature dimensions gave no usable split");
       const std::vector<FeatureDimension> dims =
-          draw_dimensions(rectangles, channels, params.seed, params.absolute_fraction, round, attempt,
-                          params.dimensions_per_round);
+          draw_dimensions(rectangles, channels, params, round, attempt, params.dimensions_per_round);
       std::vector<StumpFit> fits(dims.size());
       parallel_for(0, static_cast<std::ptrdiff_t>(dims.size()), [&](std::ptrdiff_t k) {
         std::vector<float> values(samples.size());

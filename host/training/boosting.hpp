@@ -1,7 +1,8 @@
 #pragma once
 // GentleBoost over the matching features (paper, "Training the classifier"; Friedman,
 // Hastie & Tibshirani 2000): each round draws `dimensions_per_round` random feature
-// dimensions (representation uniform, then rectangle and channel uniform), fits the
+// dimensions (representation uniform or as BoostParams::mean_share says, then rectangle
+// and channel uniform), fits the
 // best stump of each on all samples (stump_fit.hpp), keeps the best, and reweights
 // w <- w exp(-z h). Positives and negatives start with equal total weight (the inverse
 // ratio of their counts), so the result does not depend on how many negatives were
@@ -19,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -32,6 +34,12 @@ struct BoostParams {
   // on Middlebury (assets/README.md) absolute stumps lowered the unary bad-2 rate from 31 %
   // to 23 % at 500 rounds.
   double absolute_fraction = 1.0;
+  // Share of drawn dimensions taken from the average texton responses (texton_mean),
+  // the rest uniform over the four bags of words. Unset: the representation is uniform
+  // over all five, as the paper samples. texton_mean has 17 channels against 512 per bag
+  // of words but wins most rounds (assets/README.md), so its few dimensions may deserve
+  // more of the draws.
+  std::optional<double> mean_share;
   std::uint64_t seed = 1;
 };
 

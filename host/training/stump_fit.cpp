@@ -1,6 +1,7 @@
 #include "host/training/stump_fit.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -37,6 +38,29 @@ std::vector<float> candidate_thresholds(std::span<const float> values, int max_t
   return thresholds;
 }
 
+// The bin of each value, k = the number of thresholds below it (std::lower_bound's
+// index), by a branch-free binary search: the thresholds padded with +inf to a power
+// of two above their count, halved in fixed steps. The values are in random order, so
+// lower_bound's branches were mispredicted about half the time; this was most of a
+// stump fit.
+class ThresholdBins {
+ public:
+  explicit ThresholdBins(const std::vector<float>& thresholds) {
+    std::size_t size = 1;
+    while (size <= thresholds.size()) size *= 2;
+    padded_.assign(size, std::numeric_limits<float>::infinity());
+    std::copy(thresholds.begin(), thresholds.end(), padded_.begin());
+  }
+  std::size_t bin(float v) const {
+    std::size_t k = 0;
+    for (std::size_t step = padded_.size() / 2; step > 0; step /= 2) k += padded_[k + step - 1] < v ? step : 0;
+    return k;
+  }
+
+ private:
+  std::vector<float> padded_;
+};
+
 }  // namespace
 
 StumpFit fit_stump(std::span<const float> values, std::span<const std::int8_t> labels, std::span<const double> weights,
@@ -50,12 +74,10 @@ StumpFit fit_stump(std::span<const float> values, std::span<const std::int8_t> l
 
   // Bin k holds the values in (thresholds[k-1], thresholds[k]]; bin T those above all.
   const std::size_t bins = thresholds.size() + 1;
+  const ThresholdBins search(thresholds);
   std::vector<double> bin_weight(bins, 0.0), bin_label(bins, 0.0);
   for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::size_t k = values[i] == kAlwaysBelow
-                              ? 0
-                              : static_cast<std::size_t>(std::lower_bound(thresholds.begin(), thresholds.end(), values[i]) -
-                                                         thresholds.begin());
+    const std::size_t k = search.bin(values[i]);  // kAlwaysBelow (-inf) lands in bin 0
     bin_weight[k] += weights[i];
     bin_label[k] += weights[i] * labels[i];
   }

@@ -21,8 +21,7 @@ TrainingSet::TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datas
     // The fast CPU stack is bit-identical to the reference one (and much faster).
     stacks_.push_back({RepresentationStack(p.first, config, StackPath::cpu_fast),
                        RepresentationStack(p.second, config, StackPath::cpu_fast)});
-    for (const MatchSample& s : drawn) positives_ += s.label > 0 ? 1 : 0;
-    samples_.insert(samples_.end(), drawn.begin(), drawn.end());
+    append_samples(drawn);
     if (on_pair) on_pair(i + 1, pairs.size());
   }
   if (positives_ == 0 || positives_ == samples_.size())
@@ -34,7 +33,15 @@ void TrainingSet::add_samples(std::span<const MatchSample> more) {
   for (const MatchSample& s : more) {
     if (s.pair >= stacks_.size()) throw std::out_of_range("training: a sample of pair " + std::to_string(s.pair) + " of " +
                                                           std::to_string(stacks_.size()));
+  }
+  append_samples(more);
+}
+
+void TrainingSet::append_samples(std::span<const MatchSample> more) {
+  for (const MatchSample& s : more) {
     positives_ += s.label > 0 ? 1 : 0;
+    const int cell = stacks_.at(s.pair).first.cell();
+    cell_positions_.push_back({s.x1 / cell, s.y1 / cell, s.x2 / cell, s.y2 / cell});
   }
   samples_.insert(samples_.end(), more.begin(), more.end());
 }
@@ -65,9 +72,15 @@ void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representatio
       gw = p1.shape.grid_width();
       gh = p1.shape.grid_height();
       cell = p1.shape.cell;
+      if (cell != 1 && cell != st.first.cell())
+        throw std::logic_error("training: a representation on cells of " + std::to_string(cell) + " in a stack of cells of " +
+                               std::to_string(st.first.cell()));
       unit = r == Representation::texton_mean ? static_cast<float>(st.first.texton_scale()) : static_cast<float>(kWeightOne);
     }
-    const int p1x = s.x1 / cell, p1y = s.y1 / cell, p2x = s.x2 / cell, p2y = s.y2 / cell;
+    const CellPositions& c = cell_positions_[i];
+    const bool on_cells = cell != 1;
+    const int p1x = on_cells ? c.x1 : s.x1, p1y = on_cells ? c.y1 : s.y1;
+    const int p2x = on_cells ? c.x2 : s.x2, p2y = on_cells ? c.y2 : s.y2;
     const box::BoxRect w = box::common_window(p1x, p1y, p2x, p2y, rect, gw, gh);
     if (box::window_is_empty(w)) {
       per_sample(i, 0, 0, 0, unit);

@@ -67,8 +67,16 @@ class TrainingSet {
   void for_each_sample(const RectangleSets& rectangles, Representation r, std::uint32_t rectangle,
                        std::uint32_t channel, PerSample&& per_sample) const;
 
+  // A sample's positions on the bags of words' cell grid (x / cell), computed once: an
+  // integer division per coordinate was a large part of every evaluation.
+  struct CellPositions {
+    std::int32_t x1, y1, x2, y2;
+  };
+  void append_samples(std::span<const MatchSample> more);
+
   std::vector<PairStacks> stacks_;
   std::vector<MatchSample> samples_;
+  std::vector<CellPositions> cell_positions_;  // per sample
   std::size_t positives_ = 0;
 };
 
