@@ -54,6 +54,31 @@ TEST(StumpFit, SidesAreWeightedLabelMeans) {
   EXPECT_DOUBLE_EQ(fit.above, 1.0);
 }
 
+TEST(StumpFit, SidesMatchADirectSumOverTiedRandomValues) {
+  // Few distinct values (many ties, each a possible threshold neighbour) in random order,
+  // some empty windows, uneven weights; for every threshold count the fit's two sides
+  // must be the weighted label means of exactly the values at or below / above theta.
+  for (const int thresholds : {1, 3, 7, 8, 64, 100}) {
+    codebook::SplitMix64 rng(static_cast<std::uint64_t>(thresholds));
+    std::vector<float> values;
+    std::vector<std::int8_t> labels;
+    std::vector<double> weights;
+    for (int i = 0; i < 3000; ++i) {
+      const int level = static_cast<int>(rng.below(90));
+      values.push_back(level == 0 ? training::kAlwaysBelow : static_cast<float>(level) * 0.25f - 5.0f);
+      labels.push_back(rng.unit() < 0.2 + 0.6 * level / 90.0 ? 1 : -1);
+      weights.push_back(0.5 + rng.unit());
+    }
+    const training::StumpFit fit = fit_stump(values, labels, weights, thresholds);
+    ASSERT_TRUE(fit.valid) << thresholds;
+    double low_w = 0, low_l = 0, high_w = 0, high_l = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) (values[i] > fit.theta ? high_w : low_w) += weights[i];
+    for (std::size_t i = 0; i < values.size(); ++i) (values[i] > fit.theta ? high_l : low_l) += weights[i] * labels[i];
+    EXPECT_NEAR(fit.below, low_l / low_w, 1e-12) << thresholds;
+    EXPECT_NEAR(fit.above, high_l / high_w, 1e-12) << thresholds;
+  }
+}
+
 TEST(StumpFit, ConstantValuesGiveNoSplit) {
   const std::vector<float> values(10, 2.0f);
   const std::vector<std::int8_t> labels{1, -1, 1, -1, 1, -1, 1, -1, 1, -1};
