@@ -5,6 +5,7 @@
 #include "host/codebook/vocabularies.hpp"
 #include "host/datasets/dataset.hpp"
 #include "host/io/atomic_file.hpp"
+#include "host/training/stump_fit.hpp"
 #include "host/training/trainer.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
@@ -141,6 +142,10 @@ int run_train(std::span<char* const> args) {
   if (config.boost.rounds < 1 || config.boost.dimensions_per_round < 1 || config.boost.max_thresholds < 1 ||
       config.rectangles.rectangles_per_representation < 1)
     throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
+  if (config.boost.max_thresholds > training::kMaxThresholds)
+    throw cli::UsageError("train: --thresholds must be at most " + std::to_string(training::kMaxThresholds));
+  if (config.boost.mean_share && !(*config.boost.mean_share >= 0.0 && *config.boost.mean_share <= 1.0))
+    throw cli::UsageError("train: --mean-share must lie in [0, 1]");
 
   const auto start = std::chrono::steady_clock::now();
   const auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace matchboost::training {
@@ -41,8 +42,7 @@ std::vector<float> candidate_thresholds(std::span<const float> values, int max_t
 // The bin of each value, k = the number of thresholds below it (std::lower_bound's
 // index), by a branch-free binary search: the thresholds padded with +inf to a power
 // of two above their count, halved in fixed steps. The values are in random order, so
-// lower_bound's branches were mispredicted about half the time; this was most of a
-// stump fit.
+// lower_bound's branches were mispredicted about half the time.
 class ThresholdBins {
  public:
   explicit ThresholdBins(const std::vector<float>& thresholds) {
@@ -67,7 +67,8 @@ StumpFit fit_stump(std::span<const float> values, std::span<const std::int8_t> l
                    int max_thresholds) {
   if (labels.size() != values.size() || weights.size() != values.size())
     throw std::invalid_argument("fit_stump: values, labels and weights differ in length");
-  if (max_thresholds < 1) throw std::invalid_argument("fit_stump: max_thresholds must be at least 1");
+  if (max_thresholds < 1 || max_thresholds > kMaxThresholds)
+    throw std::invalid_argument("fit_stump: max_thresholds must lie in [1, " + std::to_string(kMaxThresholds) + "]");
   StumpFit best;
   const std::vector<float> thresholds = candidate_thresholds(values, max_thresholds);
   if (thresholds.empty()) return best;
@@ -75,11 +76,16 @@ StumpFit fit_stump(std::span<const float> values, std::span<const std::int8_t> l
   // Bin k holds the values in (thresholds[k-1], thresholds[k]]; bin T those above all.
   const std::size_t bins = thresholds.size() + 1;
   const ThresholdBins search(thresholds);
+  // All bins first, then the sums: in one loop each sample's search waited for the
+  // previous sample's additions into memory (a store the next search might alias), which
+  // made the loop three times slower than the two.
+  std::vector<std::uint16_t> bin_of(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    bin_of[i] = static_cast<std::uint16_t>(search.bin(values[i]));  // kAlwaysBelow (-inf) lands in bin 0
   std::vector<double> bin_weight(bins, 0.0), bin_label(bins, 0.0);
   for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::size_t k = search.bin(values[i]);  // kAlwaysBelow (-inf) lands in bin 0
-    bin_weight[k] += weights[i];
-    bin_label[k] += weights[i] * labels[i];
+    bin_weight[bin_of[i]] += weights[i];
+    bin_label[bin_of[i]] += weights[i] * labels[i];
   }
   double total_weight = 0.0, total_label = 0.0;
   for (std::size_t k = 0; k < bins; ++k) {

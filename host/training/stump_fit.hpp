@@ -33,7 +33,11 @@ struct StumpFit {
   bool valid = false;  // false when no threshold splits the samples into two non-empty sides
 };
 
-// labels: +1 / -1; weights: non-negative. All spans the same length.
+// Bins are numbered in 16 bits.
+inline constexpr int kMaxThresholds = 65534;
+
+// labels: +1 / -1; weights: non-negative. All spans the same length. max_thresholds in
+// [1, kMaxThresholds].
 StumpFit fit_stump(std::span<const float> values, std::span<const std::int8_t> labels, std::span<const double> weights,
                    int max_thresholds = 64);
 
