@@ -2,11 +2,10 @@
 // GentleBoost over the matching features (paper, "Training the classifier"; Friedman,
 // Hastie & Tibshirani 2000): each round draws `dimensions_per_round` random feature
 // dimensions (representation uniform or as BoostParams::mean_share says, then rectangle
-// and channel uniform), fits the
-// best stump of each on all samples (stump_fit.hpp), keeps the best, and reweights
-// w <- w exp(-z h). Positives and negatives start with equal total weight (the inverse
-// ratio of their counts), so the result does not depend on how many negatives were
-// drawn once there are enough.
+// and channel uniform), fits the best stump of each on all samples (stump_fit.hpp), keeps
+// the best, and reweights w <- w exp(-z h). Positives and negatives start with equal
+// total weight (the inverse ratio of their counts), so the result does not depend on how
+// many negatives were drawn once there are enough.
 //
 // a and b are stored in fixed point (kStumpOne); the reweighting uses the stump's
 // fixed-point output on each sample as the cost-volume evaluators compute it, so the

@@ -6,8 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-#include <tuple>
 #include <stdexcept>
 
 namespace matchboost::training {
@@ -26,7 +24,6 @@ TrainingSet::TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datas
     append_samples(drawn);
     if (on_pair) on_pair(i + 1, pairs.size());
   }
-  order_visits();
   if (positives_ == 0 || positives_ == samples_.size())
     throw std::runtime_error("training needs samples of both classes; got " + std::to_string(positives_) +
                              " positives of " + std::to_string(samples_.size()));
@@ -38,7 +35,6 @@ void TrainingSet::add_samples(std::span<const MatchSample> more) {
                                                           std::to_string(stacks_.size()));
   }
   append_samples(more);
-  order_visits();
 }
 
 void TrainingSet::append_samples(std::span<const MatchSample> more) {
@@ -48,15 +44,6 @@ void TrainingSet::append_samples(std::span<const MatchSample> more) {
     cell_positions_.push_back({s.x1 / cell, s.y1 / cell, s.x2 / cell, s.y2 / cell});
   }
   samples_.insert(samples_.end(), more.begin(), more.end());
-}
-
-void TrainingSet::order_visits() {
-  visit_order_.resize(samples_.size());
-  std::iota(visit_order_.begin(), visit_order_.end(), 0u);
-  std::stable_sort(visit_order_.begin(), visit_order_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const MatchSample &p = samples_[a], &q = samples_[b];
-    return std::tie(p.pair, p.y1, p.x1) < std::tie(q.pair, q.y1, q.x1);
-  });
 }
 
 // Calls per_sample(i, sum1, sum2, area, unit) for every sample, with the exact box sums
@@ -71,7 +58,7 @@ void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representatio
   std::span<const std::uint32_t> plane1, plane2;
   int gw = 0, gh = 0, cell = 1;
   float unit = 1.0f;
-  for (const std::uint32_t i : visit_order_) {
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
     const MatchSample& s = samples_[i];
     if (s.pair != current) {
       current = s.pair;

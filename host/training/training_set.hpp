@@ -73,15 +73,10 @@ class TrainingSet {
     std::int32_t x1, y1, x2, y2;
   };
   void append_samples(std::span<const MatchSample> more);
-  void order_visits();
 
   std::vector<PairStacks> stacks_;
   std::vector<MatchSample> samples_;
   std::vector<CellPositions> cell_positions_;  // per sample
-  // The samples by pair, then row and column in image 1: evaluations visit them in this
-  // order (writing each result at the sample's own index), so consecutive reads of the
-  // integral planes are near each other instead of anywhere in the image.
-  std::vector<std::uint32_t> visit_order_;
   std::size_t positives_ = 0;
 };
 
