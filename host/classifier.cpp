@@ -10,6 +10,14 @@ StackConfig stack_config_for(const model::Model& model) {
   return config;
 }
 
+StackConfig stack_config_to_evaluate(const model::Model& model) {
+  StackConfig config = stack_config_for(model);
+  config.computed_bags.fill(false);
+  for (const model::Stump& s : model.stumps)
+    if (s.representation != Representation::texton_mean) config.computed_bags.at(static_cast<std::size_t>(s.representation)) = true;
+  return config;
+}
+
 StumpsByRepresentation stumps_for(const model::Model& model, const RepresentationStack& image) {
   StumpsByRepresentation out;
   for (const model::Stump& s : model.stumps) {

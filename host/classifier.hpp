@@ -10,6 +10,9 @@ namespace matchboost {
 
 // The representation stack a model reads: its codebooks and cell size, default descriptors.
 StackConfig stack_config_for(const model::Model& model);
+// The same, computing only the bags of words the model's stumps read: all that
+// evaluating it needs (a model without bag-of-words stumps skips most of a stack's work).
+StackConfig stack_config_to_evaluate(const model::Model& model);
 
 // The model's stumps for `image`'s stack: rectangles inlined, theta converted to the
 // integral images' units (bags of words: times kWeightOne, a pixel's total soft weight;

@@ -154,10 +154,23 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
 
 }  // namespace
 
+void check_stump_channels(const RepresentationStack& image, const StumpsByRepresentation& stumps) {
+  for (int r = 0; r < kRepresentations; ++r) {
+    const auto rep = static_cast<Representation>(r);
+    const int channels = image.shape(rep).channels;
+    for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
+      if (s.channel >= static_cast<std::uint32_t>(channels))
+        throw std::out_of_range("stumps: channel " + std::to_string(s.channel) + " of " + representation_name(rep) +
+                                ", which has " + std::to_string(channels) +
+                                (channels == 0 ? " (the stack was configured not to compute it)" : ""));
+  }
+}
+
 void accumulate_cost_rows(const RepresentationStack& image1, const RepresentationStack& image2,
                           const StumpsByRepresentation& stumps, std::span<const CandidateOffset> candidates, int row_begin,
                           int row_end, std::span<std::int32_t> acc, CpuEvaluation evaluation) {
   check_pair(image1, image2, candidates);
+  check_stump_channels(image1, stumps);
   const int width = image1.width(), height = image1.height();
   for (int r = 0; r < kRepresentations; ++r) {
     const auto rep = static_cast<Representation>(r);

@@ -42,6 +42,10 @@ void compute_cost_volume(const RepresentationStack& image1, const Representation
                          std::uint64_t binding_limit = 0, CostVolumeStats* stats = nullptr,
                          CpuEvaluation cpu_evaluation = CpuEvaluation::reference);
 
+// Throws std::out_of_range for the first stump on a channel the stack does not hold
+// (e.g. on a bag of words it was configured not to compute: StackConfig::computed_bags).
+void check_stump_channels(const RepresentationStack& image, const StumpsByRepresentation& stumps);
+
 // The CPU paths' work for rows [row_begin, row_end) of host stacks: adds the volume of
 // those rows to acc (laid out as a band above; int32, wrapping).
 void accumulate_cost_rows(const RepresentationStack& image1, const RepresentationStack& image2,

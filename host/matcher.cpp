@@ -51,7 +51,7 @@ void check_candidates_fit(std::span<const CandidateOffset> candidates, int width
 }
 
 Matcher::Matcher(model::Model model, const MatcherOptions& options)
-    : model_(std::move(model)), options_(options), config_(stack_config_for(model_)) {
+    : model_(std::move(model)), options_(options), config_(stack_config_to_evaluate(model_)) {
   model::validate(model_);
   if (options_.path == EvaluationPath::vulkan)
     context_ = std::make_unique<vk::Context>(vk::ContextOptions{options_.device, options_.validation});

@@ -164,6 +164,11 @@ void RepresentationStack::build_cpu(const cv::Mat& bgr8, const StackConfig& conf
   if (intermediates) intermediates->texton_values = std::move(values);
   clock.lap("integral");
   for (int bag = 0; bag < kBagsOfWords; ++bag) {
+    if (!config.computed_bags[static_cast<std::size_t>(bag)]) {
+      shapes_[static_cast<std::size_t>(bag)] = bag_shape(width_, height_, config.cell, 0);
+      host_[static_cast<std::size_t>(bag)] = IntegralPlanes{shapes_[static_cast<std::size_t>(bag)], {}};
+      continue;
+    }
     const codebook::Codebook& vocabulary = config.codebooks[static_cast<std::size_t>(bag)];
     const features::DescriptorImage descriptors =
         scaled_for(vocabulary, bag_descriptor(static_cast<Representation>(bag), bgr8, config.descriptors, texton));
@@ -229,6 +234,10 @@ void RepresentationStack::build_device(const cv::Mat& bgr8, const StackConfig& c
 
   for (int bag = 0; bag < kBagsOfWords; ++bag) {
     const auto r = static_cast<std::size_t>(bag);
+    if (!config.computed_bags[r]) {
+      shapes_[r] = bag_shape(width_, height_, config.cell, 0);
+      continue;
+    }
     const codebook::Codebook& vocabulary = config.codebooks[r];
     const features::DescriptorImage descriptors =
         scaled_for(vocabulary, bag_descriptor(static_cast<Representation>(bag), bgr8, config.descriptors, texton));
@@ -298,7 +307,8 @@ std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQue
     if (q.channel >= static_cast<std::uint32_t>(shapes_[r].channels))
       throw std::out_of_range(std::string("box query on channel ") + std::to_string(q.channel) + " of " +
                               representation_name(q.representation) + ", which has " +
-                              std::to_string(shapes_[r].channels));
+                              std::to_string(shapes_[r].channels) +
+                              (shapes_[r].channels == 0 ? " (this stack was configured not to compute it)" : ""));
     // Bags of words live on the cell grid: the pixel's cell is the rectangle's origin.
     const int cell = q.representation == Representation::texton_mean ? 1 : cell_;
     local[i] = BoxQuery{q.x / cell, q.y / cell, q.rect, q.channel};

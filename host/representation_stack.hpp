@@ -55,6 +55,10 @@ struct StackConfig {
   std::array<codebook::Codebook, kBagsOfWords> codebooks;
   int cell = 4;  // bag-of-words integral images are sub-sampled 4 x 4 in the paper
   DescriptorParams descriptors;
+  // Which bags of words the stack computes. One left out costs nothing (no descriptors,
+  // soft assignment or integral images: most of a stack's time) and holds no channels,
+  // so a query or stump on it is an error; evaluation leaves out those no stump reads.
+  std::array<bool, kBagsOfWords> computed_bags{true, true, true, true};
 };
 
 // A configuration from a codebook file's codebooks, placed by their descriptor names

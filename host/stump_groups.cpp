@@ -21,13 +21,10 @@ StumpUpload group_stumps(const RepresentationStack& image1, const Representation
   // Groups after the first of a chunk must start aligned too.
   alignment_stumps = std::max<std::size_t>(1, alignment_stumps);
   max_per_group = std::max(alignment_stumps, max_per_group / alignment_stumps * alignment_stumps);
+  check_stump_channels(image1, stumps);
   StumpUpload out;
   for (int r = 0; r < kRepresentations; ++r) {
     const auto rep = static_cast<Representation>(r);
-    for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
-      if (s.channel >= static_cast<std::uint32_t>(image1.shape(rep).channels))
-        throw std::out_of_range("stumps: channel " + std::to_string(s.channel) + " of " + representation_name(rep) +
-                                ", which has " + std::to_string(image1.shape(rep).channels));
     const auto chunks1 = image1.device_chunks(rep), chunks2 = image2.device_chunks(rep);
     for (std::size_t k = 0; k < chunks1.size(); ++k) {
       while (out.stumps.size() % alignment_stumps != 0) out.stumps.push_back({});

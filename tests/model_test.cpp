@@ -1,3 +1,4 @@
+#include "host/classifier.hpp"
 #include "host/model/model.hpp"
 #include "host/model/random_model.hpp"
 #include "file_format_helpers.hpp"
@@ -102,6 +103,22 @@ void expect_identical(const Model& a, const Model& b) {
 }
 
 // ---- round trip and layout ----
+
+
+// Evaluation computes only the bags of words some stump reads; training (which draws
+// from all of them) every one.
+TEST(ModelStackConfig, EvaluationComputesOnlyTheBagsTheStumpsRead) {
+  const Model m = sample_model();  // stumps on texton, SIFT and self-similarity words and texton_mean
+  const std::array<bool, kBagsOfWords> read{true, true, false, true};
+  EXPECT_EQ(stack_config_to_evaluate(m).computed_bags, read);
+  const std::array<bool, kBagsOfWords> all{true, true, true, true};
+  EXPECT_EQ(stack_config_for(m).computed_bags, all);
+  Model means_only = m;
+  std::erase_if(means_only.stumps, [](const Stump& s) { return s.representation != Representation::texton_mean; });
+  const std::array<bool, kBagsOfWords> none{false, false, false, false};
+  EXPECT_EQ(stack_config_to_evaluate(means_only).computed_bags, none);
+  EXPECT_EQ(stack_config_to_evaluate(means_only).cell, m.cell);
+}
 
 TEST_F(ModelFile, RoundTripIsExact) {
   const Model model = sample_model();

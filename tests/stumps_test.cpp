@@ -254,6 +254,42 @@ TEST(CostVolumeFastCpu, CroppedCandidatesMatchReferenceAtBothBorders) {
   }
 }
 
+// A stack configured to leave out bags of words (StackConfig::computed_bags, what
+// evaluation does for the bags no stump reads) gives the full stack's volume for stumps
+// on the rest, bit for bit on the fast CPU path and on the device, and rejects a stump
+// on a bag it left out.
+TEST_F(CostVolumeEquivalence, LeavingOutUnreadBagsKeepsTheVolume) {
+  const Pair pair = make_pair(53, 37, 3);
+  StackConfig partial = pair.config;
+  partial.computed_bags = {false, true, false, false};  // SIFT words only
+  const std::vector<CandidateOffset> candidates = stereo_candidates(-2, 9);
+  for (const StackPath path : {StackPath::cpu_fast, StackPath::device}) {
+    SCOPED_TRACE(path == StackPath::device ? "device" : "fast CPU");
+    const vk::Context* context = path == StackPath::device ? &vulkan() : nullptr;
+    const RepresentationStack full1(pair.left, pair.config, path, context), full2(pair.right, pair.config, path, context);
+    RepresentationStack part1(pair.left, partial, path, context), part2(pair.right, partial, path, context);
+    EXPECT_EQ(part1.shape(Representation::texton_words).channels, 0);
+    EXPECT_EQ(part1.shape(Representation::sift_words).channels, full1.shape(Representation::sift_words).channels);
+    // The grid is still there: the device's cell passes size themselves by it.
+    EXPECT_EQ(part1.shape(Representation::ltp_words).grid_width(), full1.shape(Representation::ltp_words).grid_width());
+
+    StumpsByRepresentation stumps = random_stumps(full1, 24, 8);
+    for (int r = 0; r < kBagsOfWords; ++r)
+      if (!partial.computed_bags[static_cast<std::size_t>(r)]) stumps[static_cast<std::size_t>(r)].clear();
+    const CpuEvaluation fast = CpuEvaluation::fast;
+    const std::vector<std::int32_t> expected = volume(full1, full2, stumps, candidates, 6, nullptr, fast);
+    const std::vector<std::int32_t> got = volume(part1, part2, stumps, candidates, 6, nullptr, fast);
+    ASSERT_EQ(got.size(), expected.size());
+    EXPECT_TRUE(got == expected);
+
+    StumpsByRepresentation unread = stumps;
+    unread[static_cast<std::size_t>(Representation::ltp_words)].push_back(stumps[static_cast<std::size_t>(Representation::sift_words)].front());
+    EXPECT_THROW(volume(part1, part2, unread, candidates, 6, nullptr, fast), std::out_of_range);
+    const std::vector<StackQuery> query{{Representation::texton_words, 5, 5, {0, 0, 1, 1}, 0}};
+    EXPECT_THROW(part1.box_sums(query), std::out_of_range);
+  }
+}
+
 // Without a stump that can fire (a = 0), every inside candidate scores sum of b.
 TEST_F(CostVolumeEquivalence, StumpFreeModelScoresSumOfB) {
   const Pair pair = make_pair(21, 13, 2);
