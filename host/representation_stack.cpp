@@ -164,15 +164,16 @@ void RepresentationStack::build_cpu(const cv::Mat& bgr8, const StackConfig& conf
   if (intermediates) intermediates->texton_values = std::move(values);
   clock.lap("integral");
   for (int bag = 0; bag < kBagsOfWords; ++bag) {
-    if (!config.computed_bags[static_cast<std::size_t>(bag)]) {
-      shapes_[static_cast<std::size_t>(bag)] = bag_shape(width_, height_, config.cell, 0);
-      host_[static_cast<std::size_t>(bag)] = IntegralPlanes{shapes_[static_cast<std::size_t>(bag)], {}};
+    const auto r = static_cast<std::size_t>(bag);
+    if (!config.computed_bags[r]) {
+      shapes_[r] = bag_shape(width_, height_, config.cell, 0);
+      host_[r] = IntegralPlanes{shapes_[r], {}};
       continue;
     }
-    const codebook::Codebook& vocabulary = config.codebooks[static_cast<std::size_t>(bag)];
+    const codebook::Codebook& vocabulary = config.codebooks[r];
     const features::DescriptorImage descriptors =
         scaled_for(vocabulary, bag_descriptor(static_cast<Representation>(bag), bgr8, config.descriptors, texton));
-    if (bag > 0) clock.lap(kBagDescriptorNames[static_cast<std::size_t>(bag)]);
+    if (bag > 0) clock.lap(kBagDescriptorNames[r]);
     const WordCentres centres = centres_of(vocabulary, bag, descriptors.dims);
     const SoftAssignment assignment =
         path_ == StackPath::cpu_fast ? soft_assign_fast(descriptors.data, descriptors.dims, centres, {vocabulary.sigma})
@@ -180,10 +181,10 @@ void RepresentationStack::build_cpu(const cv::Mat& bgr8, const StackConfig& conf
     clock.lap("assign");
     const ChannelPlanes bins =
         bow_cell_histograms_ref(assignment, width_, height_, config.cell, 0, vocabulary.words);
-    host_[static_cast<std::size_t>(bag)] = integral_image_ref(bins, 1);
-    shapes_[static_cast<std::size_t>(bag)] = host_[static_cast<std::size_t>(bag)].shape;
+    host_[r] = integral_image_ref(bins, 1);
+    shapes_[r] = host_[r].shape;
     clock.lap("integral");
-    if (intermediates) intermediates->assignments[static_cast<std::size_t>(bag)] = assignment;
+    if (intermediates) intermediates->assignments[r] = assignment;
   }
 }
 

@@ -102,9 +102,7 @@ void expect_identical(const Model& a, const Model& b) {
   EXPECT_EQ(a.training_config, b.training_config);
 }
 
-// ---- round trip and layout ----
-
-
+// ---- what evaluating a model computes ----
 // Evaluation computes only the bags of words some stump reads; training (which draws
 // from all of them) every one.
 TEST(ModelStackConfig, EvaluationComputesOnlyTheBagsTheStumpsRead) {
@@ -119,6 +117,8 @@ TEST(ModelStackConfig, EvaluationComputesOnlyTheBagsTheStumpsRead) {
   EXPECT_EQ(stack_config_to_evaluate(means_only).computed_bags, none);
   EXPECT_EQ(stack_config_to_evaluate(means_only).cell, m.cell);
 }
+
+// ---- round trip and layout ----
 
 TEST_F(ModelFile, RoundTripIsExact) {
   const Model model = sample_model();
