@@ -155,15 +155,9 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
 }  // namespace
 
 void check_stump_channels(const RepresentationStack& image, const StumpsByRepresentation& stumps) {
-  for (int r = 0; r < kRepresentations; ++r) {
-    const auto rep = static_cast<Representation>(r);
-    const int channels = image.shape(rep).channels;
+  for (int r = 0; r < kRepresentations; ++r)
     for (const StumpSpec& s : stumps[static_cast<std::size_t>(r)])
-      if (s.channel >= static_cast<std::uint32_t>(channels))
-        throw std::out_of_range("stumps: channel " + std::to_string(s.channel) + " of " + representation_name(rep) +
-                                ", which has " + std::to_string(channels) +
-                                (channels == 0 ? " (the stack was configured not to compute it)" : ""));
-  }
+      image.require_channel(static_cast<Representation>(r), s.channel, "stumps");
 }
 
 void accumulate_cost_rows(const RepresentationStack& image1, const RepresentationStack& image2,

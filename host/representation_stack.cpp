@@ -305,11 +305,7 @@ std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQue
     if (q.x < 0 || q.y < 0 || q.x >= width_ || q.y >= height_)
       throw std::out_of_range("box query at pixel (" + std::to_string(q.x) + ", " + std::to_string(q.y) +
                               ") outside the " + std::to_string(width_) + "x" + std::to_string(height_) + " image");
-    if (q.channel >= static_cast<std::uint32_t>(shapes_[r].channels))
-      throw std::out_of_range(std::string("box query on channel ") + std::to_string(q.channel) + " of " +
-                              representation_name(q.representation) + ", which has " +
-                              std::to_string(shapes_[r].channels) +
-                              (shapes_[r].channels == 0 ? " (this stack was configured not to compute it)" : ""));
+    require_channel(q.representation, q.channel, "box query");
     // Bags of words live on the cell grid: the pixel's cell is the rectangle's origin.
     const int cell = q.representation == Representation::texton_mean ? 1 : cell_;
     local[i] = BoxQuery{q.x / cell, q.y / cell, q.rect, q.channel};
@@ -339,6 +335,14 @@ std::vector<BoxSumResult> RepresentationStack::box_sums(std::span<const StackQue
     }
   }
   return results;
+}
+
+void RepresentationStack::require_channel(Representation r, std::uint32_t channel, const char* asker) const {
+  const int channels = shapes_.at(static_cast<std::size_t>(r)).channels;
+  if (channel < static_cast<std::uint32_t>(channels)) return;
+  throw std::out_of_range(std::string(asker) + ": channel " + std::to_string(channel) + " of " + representation_name(r) +
+                          ", which has " + std::to_string(channels) +
+                          (channels == 0 ? " (the stack was configured not to compute it)" : ""));
 }
 
 const IntegralPlanes& RepresentationStack::host_integral(Representation r) const {

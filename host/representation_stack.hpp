@@ -133,6 +133,9 @@ class RepresentationStack {
   // Box sums and areas (in the representation's units: cells or pixels), clipped to the
   // grid. Throws std::out_of_range for a channel or pixel outside the representation.
   std::vector<BoxSumResult> box_sums(std::span<const StackQuery> queries);
+  // Throws std::out_of_range, naming `asker`, unless representation r holds `channel`
+  // (a bag of words left out by StackConfig::computed_bags holds none).
+  void require_channel(Representation r, std::uint32_t channel, const char* asker) const;
 
   // A representation's integral planes on the host (a download on the device path).
   IntegralPlanes integral(Representation r) const;
