@@ -564,6 +564,44 @@ TEST(ModelRandom, IsValidAndWithinTheDocumentedRanges) {
   EXPECT_GT(highest_mean, 9.0f);
 }
 
+// Twice the rectangle's centre along one axis (an integer: lo + hi - 1 for [lo, hi)).
+int doubled_centre(int lo, int hi) { return lo + hi - 1; }
+
+TEST(ModelRandom, CentredPlacementIsSymmetricAboutThePixelAndCornerPlacementLeans) {
+  RandomModelParams p;
+  p.rectangles_per_representation = 4000;
+  const auto mean_doubled_centre = [&](RandomModelParams::Placement placement, bool check_ranges) {
+    p.placement = placement;
+    codebook::SplitMix64 rng(5);
+    const auto sets = random_rectangles(p, rng);
+    double sum = 0;
+    std::size_t count = 0;
+    for (int r = 0; r < kRepresentations; ++r) {
+      const bool bag = r < kBagsOfWords;
+      const int max_offset = bag ? p.max_offset_cells : p.max_offset_pixels;
+      const int max_size = bag ? p.max_size_cells : p.max_size_pixels;
+      for (const box::BoxRect& rect : sets[static_cast<std::size_t>(r)]) {
+        for (const auto& [lo, hi] : {std::pair{rect.x0, rect.x1}, std::pair{rect.y0, rect.y1}}) {
+          EXPECT_GE(hi - lo, 1);
+          EXPECT_LE(hi - lo, max_size);
+          // A centred rectangle's centre lies within max_offset of the pixel, give or take
+          // the half unit of an even side.
+          if (check_ranges) {
+            EXPECT_LE(std::abs(doubled_centre(lo, hi)), 2 * max_offset + 1);
+          }
+          sum += doubled_centre(lo, hi) / (2.0 * max_size);  // in units of the largest side
+          ++count;
+        }
+      }
+    }
+    return sum / static_cast<double>(count);
+  };
+  // 40 000 centres: the mean of a symmetric draw is within a few hundredths of a side of
+  // zero (its standard error is about 0.006 here); the corner draw's lies near +1/4.
+  EXPECT_LT(std::abs(mean_doubled_centre(RandomModelParams::Placement::centred, true)), 0.03);
+  EXPECT_GT(mean_doubled_centre(RandomModelParams::Placement::corner, false), 0.15);
+}
+
 TEST(ModelRandom, ScalesStumpWeightsDownForManyStumps) {
   RandomModelParams p;
   p.stumps = 100000;  // 2 * 100000 * 65536 would exceed 2^31

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -162,6 +163,32 @@ TEST(Boosting, MeanShareDecidesWhichRepresentationsAreDrawn) {
   t.config.boost.mean_share = 1.5;
   EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, t.config), std::invalid_argument);
 }
+
+TEST(Boosting, RectanglePlacementReachesTheModelAndIsRecordedOnlyWhenCentred) {
+  TinyTraining t;
+  t.config.boost.rounds = 3;
+  const model::Model corner = training::train_matching_model(t.pairs, t.codebooks, t.config).model;
+  t.config.rectangles.placement = model::RandomModelParams::Placement::centred;
+  const model::Model centred = training::train_matching_model(t.pairs, t.codebooks, t.config).model;
+  // The first rectangle is drawn from the same offset and size: centred, its centre is
+  // the corner placement's top-left corner (half a unit off for an even side).
+  const box::BoxRect& a = corner.rectangles[0][0];
+  const box::BoxRect& b = centred.rectangles[0][0];
+  EXPECT_EQ(a.x1 - a.x0, b.x1 - b.x0);
+  EXPECT_EQ(a.y1 - a.y0, b.y1 - b.y0);
+  EXPECT_LE(std::abs(b.x0 + b.x1 - 1 - 2 * a.x0), 1);
+  EXPECT_LE(std::abs(b.y0 + b.y1 - 1 - 2 * a.y0), 1);
+  const auto& all_a = corner.rectangles[static_cast<std::size_t>(Representation::texton_mean)];
+  const auto& all_b = centred.rectangles[static_cast<std::size_t>(Representation::texton_mean)];
+  ASSERT_EQ(all_a.size(), all_b.size());
+  EXPECT_FALSE(std::equal(all_a.begin(), all_a.end(), all_b.begin(), [](const box::BoxRect& p, const box::BoxRect& q) {
+    return p.x0 == q.x0 && p.y0 == q.y0 && p.x1 == q.x1 && p.y1 == q.y1;
+  }));
+  // Configurations from before the option keep their text, so their fingerprint too.
+  EXPECT_EQ(corner.training_config.find("rect_placement"), std::string::npos) << corner.training_config;
+  EXPECT_NE(centred.training_config.find("\"rect_placement\":\"centred\""), std::string::npos) << centred.training_config;
+}
+
 TEST(Boosting, ResumedRunEqualsUninterruptedRun) {
   TinyTraining t;
   t.config.boost.rounds = 12;

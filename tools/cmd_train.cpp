@@ -84,13 +84,16 @@ int run_train(std::span<char* const> args) {
   parser.option("cell", "N", "4", "bags of words: integral images sub-sampled N x N, rectangles in N-pixel cells (paper: 4)");
   parser.option("rectangles", "N", "200", "random rectangles per representation (paper: 200)");
   // The paper leaves the rectangles' extent open; these bound the random draw (see
-  // host/model/random_model.hpp): a corner offset from the pixel and a size per axis.
+  // host/model/random_model.hpp): an offset from the pixel and a size per axis.
   const model::RandomModelParams bounds;
+  parser.option("rect-placement", "corner|centred", "corner",
+                "what the rectangle offsets place: the top-left corner (rectangles lean right and down) or the\n"
+                "centre (a set symmetric about the pixel)");
   parser.option("rect-offset-cells", "N", std::to_string(bounds.max_offset_cells),
-                "bags of words: rectangle corners within N cells of the pixel's cell");
+                "bags of words: rectangle corners (or centres) within N cells of the pixel's cell");
   parser.option("rect-size-cells", "N", std::to_string(bounds.max_size_cells), "bags of words: rectangle sides of 1 to N cells");
   parser.option("rect-offset-px", "N", std::to_string(bounds.max_offset_pixels),
-                "texton_mean: rectangle corners within N pixels of the pixel");
+                "texton_mean: rectangle corners (or centres) within N pixels of the pixel");
   parser.option("rect-size-px", "N", std::to_string(bounds.max_size_pixels), "texton_mean: rectangle sides of 1 to N pixels");
   parser.option("seed", "S", "1", "seed of rectangles, samples and feature draws");
   if (!parser.parse(args, std::cout)) return 0;
@@ -124,6 +127,11 @@ int run_train(std::span<char* const> args) {
   config.cell = parser.get_int("cell");
   if (config.cell < 1) throw cli::UsageError("train: --cell must be at least 1");
   config.rectangles.rectangles_per_representation = parser.get_int("rectangles");
+  const std::string placement = parser.get("rect-placement");
+  if (placement != "corner" && placement != "centred")
+    throw cli::UsageError("train: --rect-placement must be corner or centred, got '" + placement + "'");
+  config.rectangles.placement =
+      placement == "centred" ? model::RandomModelParams::Placement::centred : model::RandomModelParams::Placement::corner;
   config.rectangles.max_offset_cells = parser.get_int("rect-offset-cells");
   config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
   config.rectangles.max_offset_pixels = parser.get_int("rect-offset-px");

@@ -26,12 +26,27 @@ float uniform_symmetric(codebook::SplitMix64& rng, double half_width) {
   return static_cast<float>((2.0 * rng.unit() - 1.0) * half_width);
 }
 
-box::BoxRect random_rect(codebook::SplitMix64& rng, int max_offset, int max_size) {
+// Centred placement: the low edge of a side `size` long centred on `centre`. An odd
+// side is centred exactly; an even side's centre falls half a unit left or right of
+// it, whichever the coin says, so neither side is favoured.
+int centred_low_edge(codebook::SplitMix64& rng, int centre, int size) {
+  const int below_centre = size % 2 == 1 ? size / 2 : size / 2 - static_cast<int>(rng.below(2));
+  return centre - below_centre;
+}
+
+// Draw order (offsets, then sizes, then the centred coins) keeps the corner placement's
+// rectangles those of models trained before the centred one existed.
+box::BoxRect random_rect(codebook::SplitMix64& rng, RandomModelParams::Placement placement, int max_offset,
+                         int max_size) {
+  const int offset_x = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
+  const int offset_y = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
+  const int size_x = static_cast<int>(uniform_int(rng, 1, max_size));
+  const int size_y = static_cast<int>(uniform_int(rng, 1, max_size));
   box::BoxRect r{};
-  r.x0 = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
-  r.y0 = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
-  r.x1 = r.x0 + static_cast<int>(uniform_int(rng, 1, max_size));
-  r.y1 = r.y0 + static_cast<int>(uniform_int(rng, 1, max_size));
+  r.x0 = placement == RandomModelParams::Placement::corner ? offset_x : centred_low_edge(rng, offset_x, size_x);
+  r.y0 = placement == RandomModelParams::Placement::corner ? offset_y : centred_low_edge(rng, offset_y, size_y);
+  r.x1 = r.x0 + size_x;
+  r.y1 = r.y0 + size_y;
   return r;
 }
 
@@ -45,7 +60,7 @@ std::array<std::vector<box::BoxRect>, kRepresentations> random_rectangles(const 
     auto& rects = out[static_cast<std::size_t>(r)];
     rects.reserve(static_cast<std::size_t>(p.rectangles_per_representation));
     for (int k = 0; k < p.rectangles_per_representation; ++k)
-      rects.push_back(random_rect(rng, bag ? p.max_offset_cells : p.max_offset_pixels,
+      rects.push_back(random_rect(rng, p.placement, bag ? p.max_offset_cells : p.max_offset_pixels,
                                   bag ? p.max_size_cells : p.max_size_pixels));
   }
   return out;

@@ -16,10 +16,16 @@ struct RandomModelParams {
   std::uint64_t seed = 1;
   int stumps = 5000;                        // >= 0
   int rectangles_per_representation = 200;  // >= 1 (the paper samples 200 per representation)
-  // Rectangles: the top-left corner is offset from the pixel's cell (bags of words, in
-  // cells) or from the pixel (texton_mean, in pixels) by an integer in
-  // [-max_offset, max_offset] in each axis, and the size is an integer in
-  // [1, max_size] in each axis, so rectangles are not necessarily centred on the pixel.
+  // Rectangles: offsets are from the pixel's cell (bags of words, in cells) or from the
+  // pixel (texton_mean, in pixels), sizes are integers in [1, max_size], per axis.
+  // Placement corner: the top-left corner is offset by an integer in [-max_offset,
+  // max_offset], so the rectangles lean right and down (centres from -max_offset - 0.5
+  // to max_offset + (max_size - 1) / 2, about max_size / 4 on average).
+  // Placement centred: the centre is offset by an integer in [-max_offset, max_offset]
+  // (an even side puts it half a unit either way, by a fair coin), so the set is
+  // symmetric about the pixel, as the paper's "rectangles surrounding the pixel" reads.
+  enum class Placement { corner, centred };
+  Placement placement = Placement::corner;
   int max_offset_cells = 8;   // >= 0
   int max_size_cells = 8;     // >= 1
   int max_offset_pixels = 24; // >= 0
