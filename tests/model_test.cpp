@@ -602,6 +602,36 @@ TEST(ModelRandom, CentredPlacementIsSymmetricAboutThePixelAndCornerPlacementLean
   EXPECT_GT(mean_doubled_centre(RandomModelParams::Placement::corner, false), 0.15);
 }
 
+TEST(ModelRandom, OctaveSizesDrawAsManySmallRectanglesAsLargeOnes) {
+  RandomModelParams p;
+  p.rectangles_per_representation = 4000;
+  const auto sides = [&](RandomModelParams::Sizes draw) {
+    p.sizes = draw;
+    codebook::SplitMix64 rng(6);
+    const auto sets = random_rectangles(p, rng);
+    std::vector<int> out;
+    for (const box::BoxRect& r : sets[static_cast<std::size_t>(Representation::texton_mean)]) {
+      out.push_back(r.x1 - r.x0);
+      out.push_back(r.y1 - r.y0);
+    }
+    return out;
+  };
+  const auto share_at_most = [](const std::vector<int>& v, int side) {
+    return static_cast<double>(std::count_if(v.begin(), v.end(), [&](int s) { return s <= side; })) /
+           static_cast<double>(v.size());
+  };
+  const std::vector<int> octaves = sides(RandomModelParams::Sizes::octaves);
+  const std::vector<int> uniform = sides(RandomModelParams::Sizes::uniform);
+  // max_size_pixels 24: octaves [1], [2, 3], [4, 7], [8, 15], [16, 24], a fifth each.
+  ASSERT_EQ(p.max_size_pixels, 24);
+  EXPECT_EQ(*std::min_element(octaves.begin(), octaves.end()), 1);
+  EXPECT_EQ(*std::max_element(octaves.begin(), octaves.end()), 24);
+  EXPECT_NEAR(share_at_most(octaves, 1), 0.2, 0.02);
+  EXPECT_NEAR(share_at_most(octaves, 3), 0.4, 0.02);
+  EXPECT_NEAR(share_at_most(octaves, 15), 0.8, 0.02);
+  EXPECT_NEAR(share_at_most(uniform, 3), 3.0 / 24.0, 0.02);
+}
+
 TEST(ModelRandom, ScalesStumpWeightsDownForManyStumps) {
   RandomModelParams p;
   p.stumps = 100000;  // 2 * 100000 * 65536 would exceed 2^31

@@ -164,7 +164,7 @@ TEST(Boosting, MeanShareDecidesWhichRepresentationsAreDrawn) {
   EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, t.config), std::invalid_argument);
 }
 
-TEST(Boosting, RectanglePlacementReachesTheModelAndIsRecordedOnlyWhenCentred) {
+TEST(Boosting, RectangleDrawReachesTheModelAndIsRecordedOnlyWhenNotTheOriginal) {
   TinyTraining t;
   t.config.boost.rounds = 3;
   const model::Model corner = training::train_matching_model(t.pairs, t.codebooks, t.config).model;
@@ -187,6 +187,10 @@ TEST(Boosting, RectanglePlacementReachesTheModelAndIsRecordedOnlyWhenCentred) {
   // Configurations from before the option keep their text, so their fingerprint too.
   EXPECT_EQ(corner.training_config.find("rect_placement"), std::string::npos) << corner.training_config;
   EXPECT_NE(centred.training_config.find("\"rect_placement\":\"centred\""), std::string::npos) << centred.training_config;
+  EXPECT_EQ(corner.training_config.find("rect_sizes"), std::string::npos) << corner.training_config;
+  t.config.rectangles.sizes = model::RandomModelParams::Sizes::octaves;
+  const model::Model octaves = training::train_matching_model(t.pairs, t.codebooks, t.config).model;
+  EXPECT_NE(octaves.training_config.find("\"rect_sizes\":\"octaves\""), std::string::npos) << octaves.training_config;
 }
 
 TEST(Boosting, ResumedRunEqualsUninterruptedRun) {

@@ -89,6 +89,9 @@ int run_train(std::span<char* const> args) {
   parser.option("rect-placement", "corner|centred", "corner",
                 "what the rectangle offsets place: the top-left corner (rectangles lean right and down) or the\n"
                 "centre (a set symmetric about the pixel)");
+  parser.option("rect-sizes", "uniform|octaves", "uniform",
+                "rectangle sides uniform in [1, max], or by octaves: [1], [2, 3], [4, 7], ... equally likely\n"
+                "(about log-uniform, as many small rectangles as large)");
   parser.option("rect-offset-cells", "N", std::to_string(bounds.max_offset_cells),
                 "bags of words: rectangle corners (or centres) within N cells of the pixel's cell");
   parser.option("rect-size-cells", "N", std::to_string(bounds.max_size_cells), "bags of words: rectangle sides of 1 to N cells");
@@ -132,6 +135,11 @@ int run_train(std::span<char* const> args) {
     throw cli::UsageError("train: --rect-placement must be corner or centred, got '" + placement + "'");
   config.rectangles.placement =
       placement == "centred" ? model::RandomModelParams::Placement::centred : model::RandomModelParams::Placement::corner;
+  const std::string sizes = parser.get("rect-sizes");
+  if (sizes != "uniform" && sizes != "octaves")
+    throw cli::UsageError("train: --rect-sizes must be uniform or octaves, got '" + sizes + "'");
+  config.rectangles.sizes =
+      sizes == "octaves" ? model::RandomModelParams::Sizes::octaves : model::RandomModelParams::Sizes::uniform;
   config.rectangles.max_offset_cells = parser.get_int("rect-offset-cells");
   config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
   config.rectangles.max_offset_pixels = parser.get_int("rect-offset-px");

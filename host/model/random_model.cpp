@@ -2,6 +2,7 @@
 
 #include "host/codebook/splitmix64.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -34,17 +35,29 @@ int centred_low_edge(codebook::SplitMix64& rng, int centre, int size) {
   return centre - below_centre;
 }
 
+// A side in [1, max_size] as RandomModelParams::Sizes says. Octaves: an octave
+// [2^k, 2^(k+1)) that starts at or below max_size, uniformly, then a side uniform in it
+// (clipped to max_size): integers only, so the same on every platform.
+int random_side(codebook::SplitMix64& rng, RandomModelParams::Sizes sizes, int max_size) {
+  if (sizes == RandomModelParams::Sizes::uniform) return static_cast<int>(uniform_int(rng, 1, max_size));
+  int octaves = 1;
+  while ((2 << (octaves - 1)) <= max_size) ++octaves;  // octave k starts at 2^k
+  const int k = static_cast<int>(rng.below(static_cast<std::uint64_t>(octaves)));
+  const int lo = 1 << k;
+  return static_cast<int>(uniform_int(rng, lo, std::min(2 * lo - 1, max_size)));
+}
+
 // Draw order (offsets, then sizes, then the centred coins) keeps the corner placement's
-// rectangles those of models trained before the centred one existed.
-box::BoxRect random_rect(codebook::SplitMix64& rng, RandomModelParams::Placement placement, int max_offset,
-                         int max_size) {
+// uniform rectangles those of models trained before the other draws existed.
+box::BoxRect random_rect(codebook::SplitMix64& rng, const RandomModelParams& p, int max_offset, int max_size) {
   const int offset_x = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
   const int offset_y = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
-  const int size_x = static_cast<int>(uniform_int(rng, 1, max_size));
-  const int size_y = static_cast<int>(uniform_int(rng, 1, max_size));
+  const int size_x = random_side(rng, p.sizes, max_size);
+  const int size_y = random_side(rng, p.sizes, max_size);
+  const bool corner = p.placement == RandomModelParams::Placement::corner;
   box::BoxRect r{};
-  r.x0 = placement == RandomModelParams::Placement::corner ? offset_x : centred_low_edge(rng, offset_x, size_x);
-  r.y0 = placement == RandomModelParams::Placement::corner ? offset_y : centred_low_edge(rng, offset_y, size_y);
+  r.x0 = corner ? offset_x : centred_low_edge(rng, offset_x, size_x);
+  r.y0 = corner ? offset_y : centred_low_edge(rng, offset_y, size_y);
   r.x1 = r.x0 + size_x;
   r.y1 = r.y0 + size_y;
   return r;
@@ -60,7 +73,7 @@ std::array<std::vector<box::BoxRect>, kRepresentations> random_rectangles(const 
     auto& rects = out[static_cast<std::size_t>(r)];
     rects.reserve(static_cast<std::size_t>(p.rectangles_per_representation));
     for (int k = 0; k < p.rectangles_per_representation; ++k)
-      rects.push_back(random_rect(rng, p.placement, bag ? p.max_offset_cells : p.max_offset_pixels,
+      rects.push_back(random_rect(rng, p, bag ? p.max_offset_cells : p.max_offset_pixels,
                                   bag ? p.max_size_cells : p.max_size_pixels));
   }
   return out;

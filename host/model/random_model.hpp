@@ -26,6 +26,12 @@ struct RandomModelParams {
   // symmetric about the pixel, as the paper's "rectangles surrounding the pixel" reads.
   enum class Placement { corner, centred };
   Placement placement = Placement::corner;
+  // Sizes uniform: every side in [1, max_size] equally likely, so few rectangles are
+  // small (a side of at most 3 in both axes: 1 in 64 at max_size 24). Octaves: each
+  // octave [1], [2, 3], [4, 7], ... equally likely, then uniform within it, about
+  // log-uniform: as many small rectangles as large ones.
+  enum class Sizes { uniform, octaves };
+  Sizes sizes = Sizes::uniform;
   int max_offset_cells = 8;   // >= 0
   int max_size_cells = 8;     // >= 1
   int max_offset_pixels = 24; // >= 0

@@ -80,8 +80,10 @@ std::string config_json(const TrainConfig& c) {
   j += ",\"max_size_cells\":" + std::to_string(r.max_size_cells);
   j += ",\"max_offset_pixels\":" + std::to_string(r.max_offset_pixels);
   j += ",\"max_size_pixels\":" + std::to_string(r.max_size_pixels);
-  // Only when centred: configurations from before the option keep their text (and fingerprint).
+  // Only when not the original draw: configurations from before these options keep
+  // their text (and fingerprint).
   if (r.placement == model::RandomModelParams::Placement::centred) j += ",\"rect_placement\":\"centred\"";
+  if (r.sizes == model::RandomModelParams::Sizes::octaves) j += ",\"rect_sizes\":\"octaves\"";
   j += "}";
   return j;
 }
