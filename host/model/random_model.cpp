@@ -129,7 +129,10 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
                           ", \"max_size_cells\": " + std::to_string(p.max_size_cells) +
                           ", \"max_offset_pixels\": " + std::to_string(p.max_offset_pixels) +
                           ", \"max_size_pixels\": " + std::to_string(p.max_size_pixels) +
-                          ", \"absolute_fraction\": " + std::to_string(p.absolute_fraction) + "}";
+                          ", \"absolute_fraction\": " + std::to_string(p.absolute_fraction) +
+                          // Only when not the original draw, so older configurations keep their text.
+                          (p.placement == RandomModelParams::Placement::centred ? ", \"rect_placement\": \"centred\"" : "") +
+                          (p.sizes == RandomModelParams::Sizes::octaves ? ", \"rect_sizes\": \"octaves\"" : "") + "}";
   validate(model);
   return model;
 }

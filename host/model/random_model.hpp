@@ -19,7 +19,7 @@ struct RandomModelParams {
   // Rectangles: offsets are from the pixel's cell (bags of words, in cells) or from the
   // pixel (texton_mean, in pixels), sizes are integers in [1, max_size], per axis.
   // Placement corner: the top-left corner is offset by an integer in [-max_offset,
-  // max_offset], so the rectangles lean right and down (centres from -max_offset - 0.5
+  // max_offset], so the rectangles lean right and down (centres from -max_offset
   // to max_offset + (max_size - 1) / 2, about max_size / 4 on average).
   // Placement centred: the centre is offset by an integer in [-max_offset, max_offset]
   // (an even side puts it half a unit either way, by a fair coin), so the set is
