@@ -173,5 +173,23 @@ TEST_F(MatchCommand, BadInputFailsClearlyAndWritesNothing) {
   EXPECT_FALSE(fs::exists(file("bad/cost.npy")));
 }
 
+TEST_F(MatchCommand, AnUnknownChoiceIsAUsageErrorListingTheChoices) {
+  const std::string pair = file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
+                           file("bad") + " --cpu";
+  std::string log;
+  EXPECT_EQ(run("stereo " + pair + " --volume-dtype float64", &log), 2);
+  EXPECT_NE(log.find("stereo: --volume-dtype is float32 or float16, got 'float64'"), std::string::npos) << log;
+  EXPECT_EQ(run("stereo " + pair + " --crf-planarity maybe", &log), 2);
+  EXPECT_NE(log.find("stereo: --crf-planarity is off or on, got 'maybe'"), std::string::npos) << log;
+  EXPECT_EQ(run("train --mode stereo --data " + file("none") + " --out " + file("bad.mbm") + " --rect-placement middle",
+                &log),
+            2);
+  EXPECT_NE(log.find("train: --rect-placement is corner or centred, got 'middle'"), std::string::npos) << log;
+  EXPECT_EQ(run("train --mode stereo --data " + file("none") + " --out " + file("bad.mbm") + " --rect-sizes log", &log), 2);
+  EXPECT_NE(log.find("train: --rect-sizes is uniform or octaves, got 'log'"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(file("bad/cost.npy")));
+  EXPECT_FALSE(fs::exists(file("bad.mbm")));
+}
+
 }  // namespace
 }  // namespace matchboost

@@ -137,6 +137,18 @@ double ArgParser::get_double(const std::string& name) const {
   return result;
 }
 
+std::size_t ArgParser::get_choice(const std::string& name, std::initializer_list<std::string_view> choices) const {
+  const std::string& v = at(name).value;
+  std::string listed;
+  std::size_t index = 0;
+  for (const std::string_view choice : choices) {
+    if (v == choice) return index;
+    listed += (index == 0 ? "" : index + 1 == choices.size() ? " or " : ", ") + std::string(choice);
+    ++index;
+  }
+  throw UsageError(command_ + ": --" + name + " is " + listed + ", got '" + v + "'");
+}
+
 bool ArgParser::is_set(const std::string& flag_name) const { return at(flag_name).set; }
 
 const std::string& ArgParser::positional_value(std::size_t index) const { return positionals_.at(index); }

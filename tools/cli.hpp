@@ -5,7 +5,9 @@
 #include <ostream>
 #include <span>
 #include <stdexcept>
+#include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace matchboost::cli {
@@ -37,6 +39,9 @@ class ArgParser {
   double get_double(const std::string& name) const;  // throws UsageError if not a finite number
   // Comma-separated integers ("" gives none); throws UsageError on any other item.
   std::vector<int> get_int_list(const std::string& name) const;
+  // The index of the option's value in `choices`; throws UsageError naming them all
+  // when it is none of them.
+  std::size_t get_choice(const std::string& name, std::initializer_list<std::string_view> choices) const;
   bool is_set(const std::string& flag_name) const;
   const std::string& positional_value(std::size_t index) const;
   std::size_t positional_count() const { return positionals_.size(); }  // given on the command line

@@ -104,7 +104,7 @@ int run_batch(std::span<char* const> args) {
   options.spec = spec_from_options(parser, required_option(parser, "batch", "mode", "stereo|flow|change"));
   options.model_path = required_option(parser, "batch", "model", "FILE");
   options.out_dir = required_option(parser, "batch", "out", "DIR");
-  options.output = output_settings_from_options(parser, "batch");
+  options.output = output_settings_from_options(parser);
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
   if (crf_enabled(parser, false)) {
     if (options.spec.mode != "stereo") throw cli::UsageError("batch: --crf is for --mode stereo");

@@ -66,7 +66,7 @@ int run_stereo(std::span<char* const> args) {
   add_crf_options(parser, true);
   if (!parser.parse(args, std::cout)) return 0;
   const MatchSpec spec = spec_from_options(parser, "stereo");
-  OutputSettings settings = output_settings_from_options(parser, "stereo");
+  OutputSettings settings = output_settings_from_options(parser);
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
   if (crf_enabled(parser, true)) settings.crf = crf;
   const double truth_scale = parser.get_double("truth-scale");
@@ -87,7 +87,7 @@ int run_flow(std::span<char* const> args) {
   add_pair_options(parser);
   add_flow_range_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, spec_from_options(parser, "flow"), output_settings_from_options(parser, "flow"));
+  return run_match_command(parser, spec_from_options(parser, "flow"), output_settings_from_options(parser));
 }
 
 int run_change(std::span<char* const> args) {
@@ -98,7 +98,7 @@ int run_change(std::span<char* const> args) {
                         "(probability x 255) and preview.png.");
   add_pair_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, spec_from_options(parser, "change"), output_settings_from_options(parser, "change"));
+  return run_match_command(parser, spec_from_options(parser, "change"), output_settings_from_options(parser));
 }
 
 }  // namespace matchboost::tools

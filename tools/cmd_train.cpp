@@ -130,16 +130,11 @@ int run_train(std::span<char* const> args) {
   config.cell = parser.get_int("cell");
   if (config.cell < 1) throw cli::UsageError("train: --cell must be at least 1");
   config.rectangles.rectangles_per_representation = parser.get_int("rectangles");
-  const std::string placement = parser.get("rect-placement");
-  if (placement != "corner" && placement != "centred")
-    throw cli::UsageError("train: --rect-placement must be corner or centred, got '" + placement + "'");
+  using Placement = model::RandomModelParams::Placement;
+  using Sizes = model::RandomModelParams::Sizes;
   config.rectangles.placement =
-      placement == "centred" ? model::RandomModelParams::Placement::centred : model::RandomModelParams::Placement::corner;
-  const std::string sizes = parser.get("rect-sizes");
-  if (sizes != "uniform" && sizes != "octaves")
-    throw cli::UsageError("train: --rect-sizes must be uniform or octaves, got '" + sizes + "'");
-  config.rectangles.sizes =
-      sizes == "octaves" ? model::RandomModelParams::Sizes::octaves : model::RandomModelParams::Sizes::uniform;
+      parser.get_choice("rect-placement", {"corner", "centred"}) == 0 ? Placement::corner : Placement::centred;
+  config.rectangles.sizes = parser.get_choice("rect-sizes", {"uniform", "octaves"}) == 0 ? Sizes::uniform : Sizes::octaves;
   config.rectangles.max_offset_cells = parser.get_int("rect-offset-cells");
   config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
   config.rectangles.max_offset_pixels = parser.get_int("rect-offset-px");

@@ -47,9 +47,7 @@ CrfParams crf_params(const cli::ArgParser& parser) {
   p.weight = positive(parser, "crf-weight");
   p.iterations = parser.get_int("crf-iterations");
   if (p.iterations < 0) throw cli::UsageError("--crf-iterations must be >= 0");
-  const std::string planarity = parser.get("crf-planarity");
-  if (planarity != "on" && planarity != "off") throw cli::UsageError("--crf-planarity is on or off, got '" + planarity + "'");
-  p.planarity = planarity == "on";
+  p.planarity = parser.get_choice("crf-planarity", {"off", "on"}) == 1;
   return p;
 }
 

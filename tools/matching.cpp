@@ -74,11 +74,9 @@ EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const 
                                    : EvaluationPath::vulkan;
 }
 
-OutputSettings output_settings_from_options(const cli::ArgParser& parser, const std::string& command) {
-  const std::string dtype = parser.get("volume-dtype");
-  if (dtype != "float32" && dtype != "float16")
-    throw cli::UsageError(command + ": --volume-dtype is float32 or float16, got '" + dtype + "'");
-  return {dtype == "float16" ? io::NpyDtype::float16 : io::NpyDtype::float32, !parser.is_set("no-volume"), std::nullopt};
+OutputSettings output_settings_from_options(const cli::ArgParser& parser) {
+  const bool half = parser.get_choice("volume-dtype", {"float32", "float16"}) == 1;
+  return {half ? io::NpyDtype::float16 : io::NpyDtype::float32, !parser.is_set("no-volume"), std::nullopt};
 }
 
 std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,

@@ -26,7 +26,7 @@ MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mod
 // --cpu / --fast-cpu / neither (UsageError when both are given).
 EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const std::string& command);
 // --volume-dtype and --no-volume (UsageError for an unknown dtype).
-OutputSettings output_settings_from_options(const cli::ArgParser& parser, const std::string& command);
+OutputSettings output_settings_from_options(const cli::ArgParser& parser);
 // --model and --out, both required (UsageError).
 std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
                             const std::string& value_name);
