@@ -597,7 +597,7 @@ TEST(ModelRandom, CentredPlacementIsSymmetricAboutThePixelAndCornerPlacementLean
     return sum / static_cast<double>(count);
   };
   // 40 000 centres: the mean of a symmetric draw is within a few hundredths of a side of
-  // zero (its standard error is about 0.006 here); the corner draw's lies near +1/4.
+  // zero (its standard error is about 0.003 here); the corner draw's lies near +1/4.
   EXPECT_LT(std::abs(mean_doubled_centre(RandomModelParams::Placement::centred, true)), 0.03);
   EXPECT_GT(mean_doubled_centre(RandomModelParams::Placement::corner, false), 0.15);
 }

@@ -2,10 +2,10 @@
 // Command-line parsing for matchboost's subcommands: named options with defaults that
 // `--help` lists, flags, and positional arguments.
 
+#include <initializer_list>
 #include <ostream>
 #include <span>
 #include <stdexcept>
-#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
