@@ -11,6 +11,7 @@
 #include "host/volume_decisions.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
+#include "tools/mode_option.hpp"
 #include "tools/crf_options.hpp"
 #include "tools/score_table.hpp"
 #include "tools/stereo_scoring.hpp"
@@ -44,10 +45,6 @@ struct EvalSettings {
   std::optional<CrfParams> crf;  // stereo --crf: also score the regularised disparity
 };
 
-datasets::Task parse_task(const std::string& mode) {
-  if (const std::optional<datasets::Task> task = datasets::task_named(mode)) return *task;
-  throw cli::UsageError("eval: --mode is stereo, flow or change, got '" + mode + "'");
-}
 
 int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
   if (s.max_disparity) return *s.max_disparity;
@@ -220,7 +217,7 @@ int run_eval(std::span<char* const> args) {
   if (!parser.parse(args, std::cout)) return 0;
 
   EvalSettings s;
-  s.task = parse_task(parser.get("mode"));
+  s.task = task_from_mode_option(parser);
   s.data = parser.get("data");
   s.baseline_train = parser.get("baseline-train");
   s.scale = parser.get_double("scale");

@@ -9,6 +9,7 @@
 #include "host/training/trainer.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
+#include "tools/mode_option.hpp"
 
 #include <unistd.h>
 
@@ -26,10 +27,6 @@ namespace {
 std::atomic<bool> g_stop_requested{false};
 extern "C" void request_stop(int) { g_stop_requested = true; }
 
-datasets::Task parse_task(const std::string& mode) {
-  if (const std::optional<datasets::Task> task = datasets::task_named(mode)) return *task;
-  throw cli::UsageError("train: --mode is stereo, flow or change, got '" + mode + "'");
-}
 
 // "12m05s" style durations for the progress line.
 std::string duration(double seconds) {
@@ -112,7 +109,7 @@ int run_train(std::span<char* const> args) {
   if (checkpoint_every < 1) throw cli::UsageError("train: --checkpoint-every must be at least 1");
 
   training::TrainConfig config;
-  config.task = parse_task(parser.get("mode"));
+  config.task = task_from_mode_option(parser);
   config.boost.rounds = parser.get_int("rounds");
   config.boost.dimensions_per_round = parser.get_int("dimensions");
   config.boost.max_thresholds = parser.get_int("thresholds");
