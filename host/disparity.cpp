@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 namespace matchboost {
@@ -77,6 +78,39 @@ cv::Mat inverse_match_valid(const StereoVolume& v, int tolerance) {
     }
   });
   return valid;
+}
+
+std::vector<float> mirrored_right_view(const StereoVolume& v) {
+  std::vector<float> mirrored(v.cost.size(), kNaN);
+  const auto at = [&](int x, int y, int k) {
+    return (static_cast<std::size_t>(y) * static_cast<std::size_t>(v.width) + static_cast<std::size_t>(x)) *
+               static_cast<std::size_t>(v.disparities) + static_cast<std::size_t>(k);
+  };
+  parallel_for(0, v.height, [&](std::ptrdiff_t row) {
+    const int y = static_cast<int>(row);
+    for (int x = 0; x < v.width; ++x)
+      for (int k = 0; k < v.disparities; ++k) {
+        const int xl = v.width - 1 - x + v.d_min + k;
+        if (xl >= 0 && xl < v.width) mirrored[at(x, y, k)] = v.at(xl, y, k);
+      }
+  });
+  return mirrored;
+}
+
+cv::Mat consistent_disparity(const cv::Mat& left, const cv::Mat& right, float tolerance) {
+  if (left.type() != CV_32FC1 || right.type() != CV_32FC1 || left.size() != right.size())
+    throw std::invalid_argument("left-right check: the disparity maps are not CV_32FC1 of one size");
+  cv::Mat checked(left.size(), CV_32FC1, cv::Scalar(kNaN));
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x) {
+      const float d = left.at<float>(y, x);
+      if (!std::isfinite(d)) continue;
+      const int xr = x - static_cast<int>(std::lround(d));
+      if (xr < 0 || xr >= left.cols) continue;
+      const float back = right.at<float>(y, xr);
+      if (std::isfinite(back) && std::abs(back - d) <= tolerance) checked.at<float>(y, x) = d;
+    }
+  return checked;
 }
 
 }  // namespace matchboost

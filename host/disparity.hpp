@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include <span>
+#include <vector>
 
 namespace matchboost {
 
@@ -30,5 +31,19 @@ cv::Mat winner_take_all(const StereoVolume& volume);
 // its integer winner d lands on a right pixel whose winner is within `tolerance` of d.
 // CV_8UC1, 255 valid, 0 invalid.
 cv::Mat inverse_match_valid(const StereoVolume& volume, int tolerance = 1);
+
+// The same matching costs seen from the right image, mirrored left-right so that they
+// read as a left-reference volume of the mirrored pair (right' = flip(right) is the
+// reference, left' = flip(left) the other view): cost'(x', y, k) = cost(W - 1 - x' + d, y, k)
+// for d = d_min + k, NaN where that left pixel lies outside the image. Mirroring turns the
+// right view's x_r -> x_r + d into x' -> x' - d, so every per-volume function here (and the
+// CRF) applies unchanged. Same layout and size as volume.cost.
+std::vector<float> mirrored_right_view(const StereoVolume& volume);
+
+// Left-right consistency of two disparity maps: `left` (left reference) keeps its value
+// where the right map, read at x - round(left(x)), agrees within `tolerance`; NaN elsewhere
+// and where either is not finite. `right` is in the right image's own coordinates (not
+// mirrored). Both CV_32FC1 of one size.
+cv::Mat consistent_disparity(const cv::Mat& left, const cv::Mat& right, float tolerance = 1.0f);
 
 }  // namespace matchboost

@@ -54,7 +54,8 @@ std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, 
 }
 
 std::string write_stereo(const std::string& out, const MatchSpec& spec, const OutputSettings& settings,
-                         const vk::Context* device, const cv::Mat& first, std::span<const float> cost) {
+                         const vk::Context* device, const cv::Mat& first, const cv::Mat& second,
+                         std::span<const float> cost) {
   const StereoVolume volume{first.cols, first.rows, spec.d_max - spec.d_min + 1, spec.d_min, cost};
   const cv::Mat disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
   io::write_pfm(out + "/disparity.pfm", disparity);
@@ -64,18 +65,27 @@ std::string write_stereo(const std::string& out, const MatchSpec& spec, const Ou
   io::write_png(out + "/valid.png", valid);
   io::write_png(out + "/preview.png", io::colourise_disparity(disparity, static_cast<float>(spec.d_min),
                                                               static_cast<float>(spec.d_max)));
-  char summary[160];
-  int used = std::snprintf(summary, sizeof summary, "%.1f%% of pixels pass inverse matching",
-                           100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()));
+  char text[160];
+  std::snprintf(text, sizeof text, "%.1f%% of pixels pass inverse matching",
+                100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()));
+  std::string summary = text;
   if (settings.crf) {
     const StereoCrfResult regularised = regularise_stereo(volume, first, valid, *settings.crf, device);
     write_stereo_crf_outputs(out, regularised, spec.d_min, spec.d_max);
     const MeanFieldResult& mf = regularised.mean_field;
     double total_ms = 0.0;
     for (const double ms : mf.iteration_ms) total_ms += ms;
-    std::snprintf(summary + used, sizeof summary - static_cast<std::size_t>(used),
-                  "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference", mf.iterations,
-                  mf.iterations ? total_ms / mf.iterations : 0.0);
+    std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference",
+                  mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0);
+    summary += text;
+    if (settings.crf_left_right_check) {
+      const cv::Mat checked = consistent_disparity(regularised.disparity,
+                                                   regularise_stereo_right_view(volume, second, *settings.crf, device));
+      io::write_pfm(out + "/disparity_crf_lrc.pfm", checked);
+      std::snprintf(text, sizeof text, "; %.1f%% of the CRF's disparities confirmed by the right view's CRF",
+                    100.0 * cv::countNonZero(checked == checked) / static_cast<double>(checked.total()));
+      summary += text;
+    }
   }
   return summary;
 }
@@ -129,6 +139,7 @@ std::vector<std::string> match_output_files(const std::string& mode, const Outpu
   if (mode == "stereo") {
     files.insert(files.end(), {"disparity.pfm", "disparity.png", "valid.png", "preview.png"});
     if (settings.crf) files.insert(files.end(), {"disparity_crf.pfm", "confidence.png", "preview_crf.png"});
+    if (settings.crf && settings.crf_left_right_check) files.push_back("disparity_crf_lrc.pfm");
   } else if (mode == "flow") files.insert(files.end(), {"flow.flo", "preview.png"});
   else if (mode == "change") files.insert(files.end(), {"change.png", "preview.png"});
   else throw std::invalid_argument("unknown matching mode '" + mode + "' (stereo, flow, change)");
@@ -136,7 +147,8 @@ std::vector<std::string> match_output_files(const std::string& mode, const Outpu
 }
 
 std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spec, const OutputSettings& settings,
-                                const MatchProvenance& provenance, const cv::Mat& first, std::span<const float> cost) {
+                                const MatchProvenance& provenance, const cv::Mat& first, const cv::Mat& second,
+                                std::span<const float> cost) {
   const int width = first.cols, height = first.rows;
   std::vector<std::size_t> shape{static_cast<std::size_t>(height), static_cast<std::size_t>(width)};
   shape.insert(shape.end(), spec.volume_shape.begin(), spec.volume_shape.end());
@@ -144,7 +156,7 @@ std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spe
   const std::string sidecar = sidecar_json(spec, settings, provenance, shape);
   io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
                             std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
-  if (spec.mode == "stereo") return write_stereo(out_dir, spec, settings, provenance.device, first, cost);
+  if (spec.mode == "stereo") return write_stereo(out_dir, spec, settings, provenance.device, first, second, cost);
   if (spec.mode == "flow") return write_flow(out_dir, spec, width, height, cost);
   if (spec.mode == "change") return write_change(out_dir, width, height, cost);
   throw std::invalid_argument("unknown matching mode '" + spec.mode + "' (stereo, flow, change)");

@@ -40,6 +40,10 @@ struct OutputSettings {
   // Stereo: regularise with the fully connected CRF and write its outputs too
   // (disparity_crf.pfm, confidence.png, preview_crf.png).
   std::optional<CrfParams> crf;
+  // With crf: also regularise the right view and write disparity_crf_lrc.pfm, the CRF
+  // disparities the right view's CRF confirms within 1 px, NaN elsewhere (twice the CRF's
+  // time).
+  bool crf_left_right_check = false;
 };
 const char* dtype_name(io::NpyDtype dtype);  // "float32", "float16"
 
@@ -57,10 +61,12 @@ struct MatchProvenance {
 std::vector<std::string> match_output_files(const std::string& mode, const OutputSettings& settings);
 
 // Writes every output of `spec.mode` into the existing folder `out_dir`, each file
-// atomically; `cost` is Matcher::cost_volume's of `first` (the CRF's colour feature). Returns a one-line summary of the result
+// atomically; `cost` is Matcher::cost_volume's of `first` and `second` (the CRF's colour
+// features: `first`, and `second` for the right view's CRF of the left-right check). Returns a one-line summary of the result
 // (e.g. the share of pixels that pass inverse matching). Throws std::runtime_error
 // naming the file that cannot be written.
 std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spec, const OutputSettings& settings,
-                                const MatchProvenance& provenance, const cv::Mat& first, std::span<const float> cost);
+                                const MatchProvenance& provenance, const cv::Mat& first, const cv::Mat& second,
+                                std::span<const float> cost);
 
 }  // namespace matchboost

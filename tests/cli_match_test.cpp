@@ -149,6 +149,41 @@ TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   EXPECT_EQ(io::read_pfm(file("crf_vulkan/disparity_crf.pfm")).size(), cv::Size(kWidth, kHeight));
 }
 
+TEST_F(MatchCommand, StereoCrfLeftRightCheckKeepsOnlyConfirmedCrfDisparities) {
+  std::string log;
+  ASSERT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
+                    " --fast-cpu --no-volume --max-disparity 5 --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc --out " +
+                    file("lrc"),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("of the CRF's disparities confirmed by the right view's CRF"), std::string::npos) << log;
+  const cv::Mat crf = io::read_pfm(file("lrc/disparity_crf.pfm")), checked = io::read_pfm(file("lrc/disparity_crf_lrc.pfm"));
+  ASSERT_EQ(checked.size(), crf.size());
+  int kept = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const float d = checked.at<float>(y, x);
+      if (std::isnan(d)) continue;
+      ++kept;
+      ASSERT_EQ(d, crf.at<float>(y, x)) << x << "," << y << ": the check keeps or removes, never changes";
+    }
+  EXPECT_GT(kept, 0);
+  // Without it, no such file; without the CRF, a usage error.
+  ASSERT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
+                    " --fast-cpu --no-volume --max-disparity 5 --crf-iterations 1 --out " + file("nolrc"),
+                &log),
+            0)
+      << log;
+  EXPECT_FALSE(fs::exists(file("nolrc/disparity_crf_lrc.pfm")));
+  EXPECT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
+                    " --no-crf --crf-lrc --out " + file("bad_lrc"),
+                &log),
+            2);
+  EXPECT_NE(log.find("--crf-lrc checks the CRF's result: it needs the CRF on"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(file("bad_lrc")));
+}
+
 TEST_F(MatchCommand, BadInputFailsClearlyAndWritesNothing) {
   std::string log;
   EXPECT_EQ(run("stereo " + file("missing.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +

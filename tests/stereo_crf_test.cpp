@@ -32,37 +32,49 @@ double bad2(const cv::Mat& disparity, const cv::Mat& truth, const cv::Mat& nonoc
   return static_cast<double>(bad) / counted;
 }
 
-TEST(StereoCrf, RegularisesARealPairAndConverges) {
-  const std::filesystem::path dir(kTsukuba);
-  if (!std::filesystem::exists(dir / "imL.png")) GTEST_SKIP() << kTsukuba << " is absent (see ../shared/data/README.md)";
-  // Half resolution (192 x 144, disparities 0..7) keeps the test to about a second.
-  const auto half = [](const cv::Mat& image, int interpolation) {
-    cv::Mat out;
-    cv::resize(image, out, cv::Size(image.cols / 2, image.rows / 2), 0, 0, interpolation);
-    return out;
-  };
-  const cv::Mat left = half(cv::imread((dir / "imL.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
-  const cv::Mat right = half(cv::imread((dir / "imR.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
-  const cv::Mat truth = half(cv::imread((dir / "groundtruth.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
-  const cv::Mat nonocc = half(cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
-  const int labels = 8;
-  // Sum of absolute B, G, R differences over a 3x3 window, / 64 (a weak unary).
-  cv::Mat left_f, right_f;
-  left.convertTo(left_f, CV_32FC3);
-  right.convertTo(right_f, CV_32FC3);
-  std::vector<float> cost(left.total() * labels, NAN);
-  for (int d = 0; d < labels; ++d) {
-    cv::Mat shifted(right_f.size(), CV_32FC3, cv::Scalar::all(0)), difference, summed;
-    right_f(cv::Rect(0, 0, right.cols - d, right.rows)).copyTo(shifted(cv::Rect(d, 0, right.cols - d, right.rows)));
-    cv::absdiff(left_f, shifted, difference);
-    cv::blur(difference, summed, cv::Size(3, 3));
-    for (int y = 0; y < left.rows; ++y)
-      for (int x = d; x < left.cols; ++x) {
-        const cv::Vec3f v = summed.at<cv::Vec3f>(y, x);
-        cost[(static_cast<std::size_t>(y * left.cols + x)) * labels + static_cast<std::size_t>(d)] = (v[0] + v[1] + v[2]) / 64.0f;
-      }
+// Tsukuba at half resolution (192 x 144, disparities 0..7: about a second per CRF) with a
+// weak unary: the sum of absolute B, G, R differences over a 3x3 window, / 64.
+class StereoCrfTsukuba : public ::testing::Test {
+ protected:
+  static constexpr int labels = 8;
+
+  void SetUp() override {
+    const std::filesystem::path dir(kTsukuba);
+    if (!std::filesystem::exists(dir / "imL.png")) GTEST_SKIP() << kTsukuba << " is absent (see ../shared/data/README.md)";
+    const auto half = [](const cv::Mat& image, int interpolation) {
+      cv::Mat out;
+      cv::resize(image, out, cv::Size(image.cols / 2, image.rows / 2), 0, 0, interpolation);
+      return out;
+    };
+    left = half(cv::imread((dir / "imL.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
+    right = half(cv::imread((dir / "imR.png").string(), cv::IMREAD_COLOR), cv::INTER_AREA);
+    truth = half(cv::imread((dir / "groundtruth.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
+    nonocc = half(cv::imread((dir / "nonocc.png").string(), cv::IMREAD_GRAYSCALE), cv::INTER_NEAREST);
+    cv::Mat left_f, right_f;
+    left.convertTo(left_f, CV_32FC3);
+    right.convertTo(right_f, CV_32FC3);
+    cost.assign(left.total() * labels, NAN);
+    for (int d = 0; d < labels; ++d) {
+      cv::Mat shifted(right_f.size(), CV_32FC3, cv::Scalar::all(0)), difference, summed;
+      right_f(cv::Rect(0, 0, right.cols - d, right.rows)).copyTo(shifted(cv::Rect(d, 0, right.cols - d, right.rows)));
+      cv::absdiff(left_f, shifted, difference);
+      cv::blur(difference, summed, cv::Size(3, 3));
+      for (int y = 0; y < left.rows; ++y)
+        for (int x = d; x < left.cols; ++x) {
+          const cv::Vec3f v = summed.at<cv::Vec3f>(y, x);
+          cost[(static_cast<std::size_t>(y * left.cols + x)) * labels + static_cast<std::size_t>(d)] = (v[0] + v[1] + v[2]) / 64.0f;
+        }
+    }
   }
-  const StereoVolume volume{left.cols, left.rows, labels, 0, cost};
+
+  StereoVolume volume() const { return {left.cols, left.rows, labels, 0, cost}; }
+
+  cv::Mat left, right, truth, nonocc;
+  std::vector<float> cost;
+};
+
+TEST_F(StereoCrfTsukuba, RegularisesARealPairAndConverges) {
+  const StereoVolume volume = this->volume();
   const cv::Mat unary_disparity = winner_take_all(volume), valid = inverse_match_valid(volume);
   CrfParams params;
   params.sigma_loc = 5.0f;  // the default 10 px at full resolution
@@ -80,6 +92,37 @@ TEST(StereoCrf, RegularisesARealPairAndConverges) {
   EXPECT_LT(flat_bad, 0.8 * unary_bad);
   EXPECT_LT(crf_bad, 0.8 * unary_bad);
   EXPECT_LT(changes.back(), changes.front());
+}
+
+TEST_F(StereoCrfTsukuba, TheRightViewsCrfConfirmsMostPixelsAndRejectsMostlyWrongOnes) {
+  const StereoVolume volume = this->volume();
+  CrfParams params;
+  params.sigma_loc = 5.0f;
+  params.planarity = false;
+  const cv::Mat left_crf = regularise_stereo(volume, left, inverse_match_valid(volume), params).disparity;
+  const cv::Mat right_crf = regularise_stereo_right_view(volume, right, params);
+  ASSERT_EQ(right_crf.size(), left.size());
+  const cv::Mat checked = consistent_disparity(left_crf, right_crf);
+  // Over the non-occluded pixels with truth: how many the check keeps, and the bad-2
+  // rate of those it keeps and of those it removes.
+  int kept = 0, kept_bad = 0, removed = 0, removed_bad = 0;
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = 0; x < truth.cols; ++x) {
+      if (nonocc.at<std::uint8_t>(y, x) != 255 || truth.at<std::uint8_t>(y, x) == 0) continue;
+      const bool bad = !(std::abs(left_crf.at<float>(y, x) - truth.at<std::uint8_t>(y, x) / 32.0f) <= 1.0f);
+      if (std::isfinite(checked.at<float>(y, x))) {
+        ++kept;
+        kept_bad += bad;
+      } else {
+        ++removed;
+        removed_bad += bad;
+      }
+    }
+  std::printf("left-right check of the CRF: %d of %d pixels kept, bad-2 %.1f%% of the kept, %.1f%% of the removed\n", kept,
+              kept + removed, 100.0 * kept_bad / kept, removed ? 100.0 * removed_bad / removed : 0.0);
+  EXPECT_GT(kept, 0.8 * (kept + removed));
+  ASSERT_GT(removed, 0);
+  EXPECT_GT(static_cast<double>(removed_bad) / removed, 3.0 * kept_bad / kept);
 }
 
 }  // namespace

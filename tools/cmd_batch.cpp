@@ -110,6 +110,7 @@ int run_batch(std::span<char* const> args) {
     if (options.spec.mode != "stereo") throw cli::UsageError("batch: --crf is for --mode stereo");
     options.output.crf = crf;
   }
+  options.output.crf_left_right_check = crf_left_right_check(parser, options.output.crf.has_value());
   options.scale = parser.get_double("scale");
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
   options.path = evaluation_path_from_options(parser, "batch");

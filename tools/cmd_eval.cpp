@@ -43,6 +43,7 @@ struct EvalSettings {
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
   int flow_range = 8, flow_stride = 1;
   std::optional<CrfParams> crf;  // stereo --crf: also score the regularised disparity
+  bool crf_left_right_check = false;  // --crf-lrc: and its left-right checked copy
 };
 
 
@@ -130,18 +131,27 @@ class Evaluation {
       // The planarity term's effect is the question the paper raises, so with planes on
       // the CRF also runs without them on the same volume ("model_crf_flat").
       const cv::Mat valid = inverse_match_valid(volume);
+      // Each row's time: the unary's and its own CRF's (the checked row: both views' CRFs).
+      double crf_ms = 0.0;
       const auto regularised = [&](const char* method, const CrfParams& params) {
         const auto crf_start = Clock::now();
         const StereoCrfResult r = regularise_stereo(volume, pair.first, valid, params, matcher_.context());
-        add_disparity_row(table_, pair.name, method, r.disparity, pair.disparity, pair.nonoccluded,
-                          unary_ms + elapsed_ms(crf_start));
+        crf_ms = elapsed_ms(crf_start);
+        add_disparity_row(table_, pair.name, method, r.disparity, pair.disparity, pair.nonoccluded, unary_ms + crf_ms);
+        return r.disparity;
       };
       if (s_.crf->planarity) {
         CrfParams flat = *s_.crf;
         flat.planarity = false;
         regularised("model_crf_flat", flat);
       }
-      regularised("model_crf", *s_.crf);
+      const cv::Mat left = regularised("model_crf", *s_.crf);
+      if (s_.crf_left_right_check) {
+        const auto right_start = Clock::now();
+        const cv::Mat right = regularise_stereo_right_view(volume, pair.second, *s_.crf, matcher_.context());
+        add_disparity_row(table_, pair.name, "model_crf_lrc", consistent_disparity(left, right), pair.disparity,
+                          pair.nonoccluded, unary_ms + crf_ms + elapsed_ms(right_start));
+      }
     }
     if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, pair.disparity, pair.nonoccluded);
   }
@@ -197,7 +207,8 @@ int run_eval(std::span<char* const> args) {
                         "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
                         "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
                         "optical flow, or a thresholded colour difference. Stereo --crf adds the regularised\n"
-                        "disparity ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes).");
+                        "disparity ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes);\n"
+                        "--crf-lrc its left-right check ('model_crf_lrc', unconfirmed pixels as holes).");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
@@ -237,6 +248,7 @@ int run_eval(std::span<char* const> args) {
     if (s.task != datasets::Task::stereo) throw cli::UsageError("eval: --crf is for --mode stereo");
     s.crf = crf;
   }
+  s.crf_left_right_check = crf_left_right_check(parser, s.crf.has_value());
   if (parser.is_set("cpu") && parser.is_set("fast-cpu")) throw cli::UsageError("eval: --cpu and --fast-cpu exclude each other");
 
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);

@@ -29,7 +29,7 @@ void add_pair_options(cli::ArgParser& parser) {
 // The accuracy rows of `stereo --truth`: the truth is at the inputs' full size and is
 // resized with them (nearest known pixel, disparities times the width ratio).
 void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::Mat& truth_full,
-                         const std::string& truth_path, bool crf) {
+                         const std::string& truth_path, const OutputSettings& settings) {
   if (truth_full.size() != r.full_size)
     throw std::runtime_error(truth_path + ": is " + std::to_string(truth_full.cols) + "x" + std::to_string(truth_full.rows) +
                              " but the images are " + std::to_string(r.full_size.width) + "x" +
@@ -42,9 +42,13 @@ void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::
   const std::string pair = std::filesystem::path(r.first_path).stem().string();
   const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.cost};
   add_model_rows(table, pair, volume, truth, cv::Mat(), -1.0);
-  if (crf)
-    add_disparity_row(table, pair, "model_crf", io::read_pfm((std::filesystem::path(r.out_dir) / "disparity_crf.pfm").string()),
-                      truth, cv::Mat(), -1.0);
+  // The regularised disparities as written, so the rows score exactly the files.
+  const auto add_written = [&](const char* method, const char* file) {
+    add_disparity_row(table, pair, method, io::read_pfm((std::filesystem::path(r.out_dir) / file).string()), truth,
+                      cv::Mat(), -1.0);
+  };
+  if (settings.crf) add_written("model_crf", "disparity_crf.pfm");
+  if (settings.crf_left_right_check) add_written("model_crf_lrc", "disparity_crf_lrc.pfm");
   add_stereo_baseline_rows(table, pair, r.first, r.second, std::max(spec.d_max, 0), truth, cv::Mat());
 }
 
@@ -69,13 +73,14 @@ int run_stereo(std::span<char* const> args) {
   OutputSettings settings = output_settings_from_options(parser);
   const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
   if (crf_enabled(parser, true)) settings.crf = crf;
+  settings.crf_left_right_check = crf_left_right_check(parser, settings.crf.has_value());
   const double truth_scale = parser.get_double("truth-scale");
   if (!(truth_scale > 0.0)) throw cli::UsageError("stereo: --truth-scale must be positive");
   // Read before the (long) matching, so that a bad file fails at once.
   const std::string truth_path = parser.get("truth");
   const cv::Mat truth_full = truth_path.empty() ? cv::Mat() : datasets::read_grey_disparity(truth_path, truth_scale);
   return run_match_command(parser, spec, settings, [&](const MatchedPair& r) {
-    if (!truth_full.empty()) score_against_truth(r, spec, truth_full, truth_path, settings.crf.has_value());
+    if (!truth_full.empty()) score_against_truth(r, spec, truth_full, truth_path, settings);
   });
 }
 

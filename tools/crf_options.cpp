@@ -32,11 +32,18 @@ void add_crf_options(cli::ArgParser& parser, bool on_by_default) {
   parser.option("crf-planarity", "on|off", kPlanarityDefault,
                 "CRF label compatibility around each pixel's RANSAC local plane (on) or around its own\n"
                 "disparity (off: plain Gaussian compatibility); see README for the measured effect");
+  parser.flag("crf-lrc", "also regularise the right view and keep the CRF disparities its CRF confirms within 1 px\n"
+                         "(left-right check; twice the CRF's time)");
 }
 
 bool crf_enabled(const cli::ArgParser& parser, bool on_by_default) {
   if (parser.is_set("crf") && parser.is_set("no-crf")) throw cli::UsageError("--crf and --no-crf exclude each other");
   return parser.is_set("crf") || (on_by_default && !parser.is_set("no-crf"));
+}
+
+bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on) {
+  if (parser.is_set("crf-lrc") && !crf_on) throw cli::UsageError("--crf-lrc checks the CRF's result: it needs the CRF on");
+  return parser.is_set("crf-lrc");
 }
 
 CrfParams crf_params(const cli::ArgParser& parser) {

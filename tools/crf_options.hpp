@@ -11,6 +11,8 @@ namespace matchboost::tools {
 void add_crf_options(cli::ArgParser& parser, bool on_by_default);
 // --crf: true, --no-crf: false, neither: on_by_default; UsageError for both.
 bool crf_enabled(const cli::ArgParser& parser, bool on_by_default);
+// --crf-lrc; UsageError when it is set but the CRF is off.
+bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on);
 // UsageError for non-positive widths or weights or a negative iteration count.
 CrfParams crf_params(const cli::ArgParser& parser);
 

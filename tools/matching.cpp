@@ -140,7 +140,7 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
       write_match_outputs(out_dir, spec, settings,
                           {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, scale,
                            matcher.context()},
-                          left, cost);
+                          left, right, cost);
   clock.lap("outputs");  // the disparity, validation and, with --crf, the mean field, then the files
   std::printf("%s: %s; outputs in %s\n", mode.c_str(), summary.c_str(), out_dir.c_str());
   if (after) after({left, right, full_size, left_path, out_dir, cost});

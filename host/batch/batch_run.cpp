@@ -36,7 +36,7 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 std::vector<std::string> every_output_name() {
   std::vector<std::string> names;
   for (const char* mode : {"stereo", "flow", "change"})
-    for (const std::string& name : match_output_files(mode, OutputSettings{io::NpyDtype::float32, true, CrfParams{}}))
+    for (const std::string& name : match_output_files(mode, OutputSettings{io::NpyDtype::float32, true, CrfParams{}, true}))
       if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
@@ -47,7 +47,7 @@ struct Job {
   std::string settings;
   PairReport report;
   std::optional<PreparedPair> prepared;  // empty once skipped or failed
-  cv::Mat first;                         // the first image (the CRF's colour feature)
+  cv::Mat first, second;                 // the images (the CRF's colour features)
 };
 
 // A fixed-capacity hand-over from a worker's preparation thread to the worker.
@@ -184,6 +184,7 @@ class BatchRun {
       check_candidates_fit(options_.spec.candidates, first.cols, first.rows);
       job.prepared = matcher.prepare(first, second);
       job.first = first;
+      job.second = second;
       r.features_ms = job.prepared->features_ms;
     } catch (const std::exception& e) {
       r.result = PairResult::failed;
@@ -228,7 +229,7 @@ class BatchRun {
     write_match_outputs(folder, options_.spec, options_.output,
                         {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
                          options_.scale, matcher.context()},
-                        job.first, cost);
+                        job.first, job.second, cost);
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }
 
@@ -263,11 +264,13 @@ void create_folder(const std::string& folder, const char* what) {
 
 namespace {
 
-// Every parameter of the CRF, so that changing any one redoes the pair.
-std::string crf_settings_json(const std::optional<CrfParams>& crf) {
+// Every parameter of the CRF, so that changing any one redoes the pair. The left-right
+// check is recorded only when on, so the settings of earlier runs stay what they were.
+std::string crf_settings_json(const OutputSettings& output) {
+  const std::optional<CrfParams>& crf = output.crf;
   if (!crf) return "false";
-  return JsonObject()
-      .add_exact("sigma_app", crf->sigma_app)
+  JsonObject json;
+  json.add_exact("sigma_app", crf->sigma_app)
       .add_exact("sigma_loc", crf->sigma_loc)
       .add_exact("sigma_pln", crf->sigma_pln)
       .add_exact("weight", crf->weight)
@@ -276,8 +279,9 @@ std::string crf_settings_json(const std::optional<CrfParams>& crf) {
       .add("planarity", crf->planarity)
       .add("ransac_samples", crf->ransac_samples)
       .add("ransac_hypotheses", crf->ransac_hypotheses)
-      .add("seed", static_cast<long long>(crf->seed))
-      .str();
+      .add("seed", static_cast<long long>(crf->seed));
+  if (output.crf_left_right_check) json.add("left_right_check", true);
+  return json.str();
 }
 
 }  // namespace
@@ -294,7 +298,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add("volume", options.output.write_volume)
       .add("path", evaluation_path_name(options.path))
       .add_exact("scale", options.scale)
-      .add_raw("crf", crf_settings_json(options.output.crf))
+      .add_raw("crf", crf_settings_json(options.output))
       .str();
 }
 

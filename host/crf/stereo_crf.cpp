@@ -68,6 +68,18 @@ StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& lef
   return result;
 }
 
+cv::Mat regularise_stereo_right_view(const StereoVolume& volume, const cv::Mat& right_bgr, const CrfParams& params,
+                                     const vk::Context* device) {
+  if (right_bgr.cols != volume.width || right_bgr.rows != volume.height)
+    throw std::invalid_argument("stereo CRF: the right image is not the volume's size");
+  const std::vector<float> cost = mirrored_right_view(volume);
+  const StereoVolume mirrored{volume.width, volume.height, volume.disparities, volume.d_min, cost};
+  cv::Mat right_mirrored, disparity;
+  cv::flip(right_bgr, right_mirrored, 1);
+  cv::flip(regularise_stereo(mirrored, right_mirrored, inverse_match_valid(mirrored), params, device).disparity, disparity, 1);
+  return disparity;
+}
+
 void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max) {
   const std::filesystem::path out(dir);
   io::write_pfm((out / "disparity_crf.pfm").string(), result.disparity);

@@ -39,6 +39,14 @@ struct StereoCrfResult {
 StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
                                   const CrfParams& params, const vk::Context* device = nullptr);
 
+// The same regularisation seen from the right image, for the CRF's left-right check: the
+// CRF of mirrored_right_view(volume), with the kernels on the right image's colours and
+// that view's own inverse-matching mask, its disparity mirrored back into the right
+// image's coordinates (CV_32FC1). consistent_disparity(left result, this) keeps the left
+// disparities it confirms.
+cv::Mat regularise_stereo_right_view(const StereoVolume& volume, const cv::Mat& right_bgr, const CrfParams& params,
+                                     const vk::Context* device = nullptr);
+
 // disparity_crf.pfm, confidence.png (confidence x 255) and preview_crf.png in `dir`.
 void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max);
 
