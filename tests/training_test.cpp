@@ -121,6 +121,49 @@ TEST(MatchSamples, NearMissNegativesFollowTheRequestedShare) {
   EXPECT_NEAR(near_share(1.0), 1.0, 1e-12);
 }
 
+// Other-surface negatives: a pair whose truth steps from 5 to 20 at x = 50. Every such
+// negative takes the other side's disparity, so it lies within the reach of the step;
+// the rest of the negatives stay uniform.
+TEST(MatchSamples, OtherSurfaceNegativesTakeTheDisparityAcrossANearbyDepthEdge) {
+  datasets::GroundTruthPair pair = shifted_pair(100, 30, 20, 3);
+  pair.disparity.colRange(20, 50).setTo(5.0f);
+  training::SamplingParams p;
+  p.positives_per_pair = 300;
+  p.negatives_per_positive = 10;
+  p.surface_reach = 6;
+  const auto negatives = [&](double fraction) {
+    p.surface_fraction = fraction;
+    std::vector<training::MatchSample> out;
+    for (const training::MatchSample& s : training::sample_pair(pair, datasets::Task::stereo, 0, p))
+      if (s.label < 0) out.push_back(s);
+    return out;
+  };
+  const std::vector<training::MatchSample> surface = negatives(1.0);
+  ASSERT_EQ(surface.size(), 300u * 10u);
+  for (const training::MatchSample& s : surface) {
+    const int d = s.x1 - s.x2;
+    if (s.x1 < 50) {
+      EXPECT_EQ(d, 20) << s.x1;
+      EXPECT_GE(s.x1, 50 - 6) << "farther from the edge than the reach";
+    } else {
+      EXPECT_EQ(d, 5) << s.x1;
+      EXPECT_LE(s.x1, 49 + 6) << "farther from the edge than the reach";
+    }
+  }
+  // A third of them: the others are uniform over the pixels and disparities.
+  std::size_t across = 0;
+  const std::vector<training::MatchSample> mixed = negatives(1.0 / 3.0);
+  for (const training::MatchSample& s : mixed) across += std::abs(s.x1 - 50) <= 6 && (s.x1 - s.x2 == 5 || s.x1 - s.x2 == 20);
+  EXPECT_GT(across, mixed.size() / 3 - mixed.size() / 30);
+  EXPECT_LT(across, mixed.size() / 3 + mixed.size() / 10);
+  // Only stereo has them, and the shares cannot exceed one together.
+  p.near_fraction = 0.8;
+  EXPECT_THROW(negatives(0.3), std::invalid_argument);
+  p.near_fraction = 0.0;
+  p.surface_fraction = 0.5;
+  EXPECT_THROW(training::sample_pair(pair, datasets::Task::flow, 0, p), std::invalid_argument);
+}
+
 TEST(Boosting, LossStartsAtOneAndNeverRises) {
   TinyTraining t;
   const training::TrainRun run = training::train_matching_model(t.pairs, t.codebooks, t.config);

@@ -70,6 +70,9 @@ int run_train(std::span<char* const> args) {
                 "of words (default: all five representations alike, as the paper draws)");
   parser.option("near-negatives", "F", "0", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
+  parser.option("surface-negatives", "F", "0", "stereo: share of negatives at the disparity of another surface within\n"
+                "--surface-reach of the pixel (where a depth edge is near: the fattening confusion)");
+  parser.option("surface-reach", "PX", "24", "stereo: that surface's pixel lies within this many pixels, per axis");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
   parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");
   parser.option("hard-negative-rounds", "LIST", "",
@@ -122,6 +125,8 @@ int run_train(std::span<char* const> args) {
   config.boost.absolute_fraction = parser.get_double("absolute");
   if (!parser.get("mean-share").empty()) config.boost.mean_share = parser.get_double("mean-share");
   config.sampling.near_band = parser.get_int("near-band");
+  config.sampling.surface_fraction = parser.get_double("surface-negatives");
+  config.sampling.surface_reach = parser.get_int("surface-reach");
   config.sampling.flow_range = parser.get_int("flow-range");
   config.sampling.change_per_pair = parser.get_int("change-per-pair");
   config.cell = parser.get_int("cell");

@@ -25,23 +25,32 @@ std::vector<Pixel> draw_distinct(std::vector<Pixel> pixels, std::size_t count, S
   return pixels;
 }
 
-// Whether the negative being drawn is a near miss: decided by the first try, kept until
-// one is accepted. With near_fraction 0 it draws nothing from the stream.
+// What kind of negative is being drawn (uniform, near miss or other surface): decided by
+// the first try, kept until one is accepted. With both fractions 0 it draws nothing from
+// the stream, and with only near misses it draws what it drew before surfaces existed.
 class NegativeKind {
  public:
+  enum Kind { uniform, near_miss, other_surface };
   explicit NegativeKind(const SamplingParams& p)
-      : reach(static_cast<int>(std::ceil(p.margin)) + p.near_band), fraction_(p.near_fraction) {}
-  bool near(SplitMix64& rng) {
-    if (!decided_) near_ = fraction_ > 0.0 && rng.unit() < fraction_;
+      : reach(static_cast<int>(std::ceil(p.margin)) + p.near_band), near_(p.near_fraction), surface_(p.surface_fraction) {}
+  Kind draw(SplitMix64& rng) {
+    if (!decided_) {
+      kind_ = uniform;
+      if (near_ + surface_ > 0.0) {
+        const double u = rng.unit();
+        kind_ = u < near_ ? near_miss : u < near_ + surface_ ? other_surface : uniform;
+      }
+    }
     decided_ = true;
-    return near_;
+    return kind_;
   }
   void accepted() { decided_ = false; }
   const int reach;  // the largest offset of a near miss from the rounded truth, per component
 
  private:
-  double fraction_;
-  bool decided_ = false, near_ = false;
+  double near_, surface_;
+  bool decided_ = false;
+  Kind kind_ = uniform;
 };
 
 int uniform_int(SplitMix64& rng, int lo, int hi) {
@@ -70,11 +79,20 @@ void sample_stereo(const datasets::GroundTruthPair& t, std::uint32_t pair, const
   // kind is rejected.
   NegativeKind kind(p);
   for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
-    const bool near = kind.near(rng);
+    const NegativeKind::Kind k = kind.draw(rng);
     const Pixel q = known[rng.below(known.size())];
     const float dg = d.at<float>(q.y, q.x);
-    const int dd = near ? static_cast<int>(std::lround(dg)) + uniform_int(rng, -kind.reach, kind.reach)
-                        : uniform_int(rng, 0, std::min(range, q.x));
+    int dd = 0;
+    if (k == NegativeKind::near_miss) {
+      dd = static_cast<int>(std::lround(dg)) + uniform_int(rng, -kind.reach, kind.reach);
+    } else if (k == NegativeKind::other_surface) {
+      const int sx = q.x + uniform_int(rng, -p.surface_reach, p.surface_reach);
+      const int sy = q.y + uniform_int(rng, -p.surface_reach, p.surface_reach);
+      if (sx < 0 || sy < 0 || sx >= d.cols || sy >= d.rows || !is_known_disparity(d, sx, sy)) continue;
+      dd = static_cast<int>(std::lround(d.at<float>(sy, sx)));
+    } else {
+      dd = uniform_int(rng, 0, std::min(range, q.x));
+    }
     if (dd < 0 || dd > std::min(range, q.x)) continue;
     if (std::fabs(static_cast<double>(dd) - static_cast<double>(dg)) <= p.margin) continue;
     out.push_back({pair, q.x, q.y, q.x - dd, q.y, -1});
@@ -105,7 +123,7 @@ void sample_flow(const datasets::GroundTruthPair& t, std::uint32_t pair, const S
   const std::size_t negatives = out.size() * static_cast<std::size_t>(p.negatives_per_positive);
   NegativeKind kind(p);  // as for stereo
   for (std::size_t n = 0, tries = 0; n < negatives && tries < 100 * negatives + 1000; ++tries) {
-    const bool near = kind.near(rng);
+    const bool near = kind.draw(rng) == NegativeKind::near_miss;
     const Pixel q = known[rng.below(known.size())];
     const cv::Vec2f v = f.at<cv::Vec2f>(q.y, q.x);
     int fx = 0, fy = 0;
@@ -147,7 +165,8 @@ std::vector<MatchSample> sample_pair(const datasets::GroundTruthPair& truth, dat
                                      const SamplingParams& params) {
   if (params.positives_per_pair < 1 || params.negatives_per_positive < 1 || params.change_per_pair < 1 ||
       params.flow_range < 0 || !(params.margin >= 0.0) || !(params.near_fraction >= 0.0 && params.near_fraction <= 1.0) ||
-      params.near_band < 1)
+      params.near_band < 1 || !(params.surface_fraction >= 0.0 && params.near_fraction + params.surface_fraction <= 1.0) ||
+      params.surface_reach < 1 || (task != datasets::Task::stereo && params.surface_fraction > 0.0))
     throw std::invalid_argument("sampling parameters out of range");
   SplitMix64 rng(codebook::derive_seed(params.seed, pair));
   std::vector<MatchSample> out;

@@ -13,6 +13,12 @@
 //    ranks the truth against the neighbouring disparities, which uniform negatives rarely
 //    are, so near misses looked promising; measured on Middlebury they did not change the
 //    bad-2 rate (assets/README.md), so the default is the paper's uniform sampling.
+//    Optionally a fraction `surface_fraction` of them are other-surface negatives: d is
+//    the (rounded) truth of a random pixel within `surface_reach` of x, drawn again until
+//    it differs from x's truth by more than the margin. They fall where a depth edge
+//    lies within the rectangles' reach, at the disparity of the surface across it: the
+//    confusion behind the foreground fattening of window matchers, which uniform
+//    negatives rarely pose (not in the paper).
 //  * flow: positives (x, x + round(f_gt)); negatives (x, x + f) with |f - f_gt| >
 //    margin (Euclidean), f in [-range, range]^2: near misses within margin + near_band
 //    of round(f_gt) per component, the rest uniform.
@@ -40,6 +46,8 @@ struct SamplingParams {
   double margin = 2.0;             // stereo, flow: a negative is farther than this from the truth, pixels
   double near_fraction = 0.0;      // stereo, flow: share of negatives drawn as near misses (measured: no gain)
   int near_band = 10;              // stereo, flow: near misses lie within margin + near_band, pixels
+  double surface_fraction = 0.0;   // stereo: share of negatives at another surface's disparity
+  int surface_reach = 24;          // stereo: that surface lies within this many pixels (per axis)
   int flow_range = 16;             // flow: negatives' flow components lie in [-range, range]
   int change_per_pair = 20000;     // change: at most this many pixels per pair, either class
 };

@@ -66,6 +66,10 @@ std::string config_json(const TrainConfig& c) {
   j += ",\"margin\":" + std::to_string(s.margin);
   j += ",\"near_fraction\":" + std::to_string(s.near_fraction);
   j += ",\"near_band\":" + std::to_string(s.near_band);
+  if (s.surface_fraction > 0.0) {  // only when on, as mean_share
+    j += ",\"surface_fraction\":" + std::to_string(s.surface_fraction);
+    j += ",\"surface_reach\":" + std::to_string(s.surface_reach);
+  }
   j += ",\"flow_range\":" + std::to_string(s.flow_range);
   j += ",\"change_per_pair\":" + std::to_string(s.change_per_pair);
   j += ",\"hard_negative_rounds\":[";
