@@ -264,6 +264,11 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
   EXPECT_EQ(exit_code(shell(batch_dataset + " --crf-weight 3 --out " + file("ds"), &log)), 1) << log;
   EXPECT_NE(log.find("2 done, 0 skipped, 1 failed"), std::string::npos) << log;
   EXPECT_NE(read_text(file("ds/ThirdSize_Scene0/done.json")).find("\"weight\":3"), std::string::npos);
+  // The CRF's left-right check is a setting too: it redoes the pairs and adds its file.
+  EXPECT_EQ(exit_code(shell(batch_dataset + " --crf-weight 3 --crf-lrc --out " + file("ds"), &log)), 1) << log;
+  EXPECT_NE(log.find("2 done, 0 skipped, 1 failed"), std::string::npos) << log;
+  EXPECT_NE(read_text(file("ds/ThirdSize_Scene0/done.json")).find("\"left_right_check\":true"), std::string::npos);
+  EXPECT_TRUE(fs::exists(file("ds/ThirdSize_Scene0/disparity_crf_lrc.pfm")));
 }
 
 TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {
