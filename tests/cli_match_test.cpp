@@ -141,12 +141,13 @@ TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   EXPECT_EQ(confidence.size(), cv::Size(kWidth, kHeight));
   EXPECT_EQ(confidence.at<std::uint8_t>(0, 0), 255);  // x = 0: only d = 0 is possible, entropy 0
   EXPECT_EQ(io::read_image_unchanged(file("crf/preview_crf.png")).type(), CV_8UC3);
-  // The Vulkan evaluation path runs the CRF on its device too.
-  std::string device_command = common + file("crf_vulkan") + " --crf --crf-iterations 2 --crf-sigma-loc 3";
+  // The Vulkan evaluation path runs the CRF on its device too, the right view's as well.
+  std::string device_command = common + file("crf_vulkan") + " --crf --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc";
   device_command.erase(device_command.find(" --fast-cpu"), std::string(" --fast-cpu").size());
   ASSERT_EQ(run(device_command, &log), 0) << log;
   EXPECT_NE(log.find("CRF (vulkan): 2 mean-field iterations"), std::string::npos) << log;
   EXPECT_EQ(io::read_pfm(file("crf_vulkan/disparity_crf.pfm")).size(), cv::Size(kWidth, kHeight));
+  EXPECT_EQ(io::read_pfm(file("crf_vulkan/disparity_crf_lrc.pfm")).size(), cv::Size(kWidth, kHeight));
 }
 
 TEST_F(MatchCommand, StereoCrfLeftRightCheckKeepsOnlyConfirmedCrfDisparities) {
