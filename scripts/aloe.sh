@@ -2,7 +2,8 @@
 # The main job: `matchboost stereo` on the full-size Middlebury Aloe pair that Debian's
 # opencv-doc ships (1282x1110, not in any training data), with the shipped stereo model,
 # downscaled to third size (the model was trained on third-size Middlebury 2005/2006),
-# printing the bad-pixel rates against aloeGT.png beside OpenCV's StereoSGBM/StereoBM.
+# printing the bad-pixel rates against aloeGT.png beside OpenCV's StereoSGBM/StereoBM,
+# with the CRF and its left-right check (`--crf-lrc`).
 #
 #   bash scripts/aloe.sh [--full-size] [more `matchboost stereo` options, e.g. --crf]
 #
@@ -27,8 +28,12 @@ for file in "$data/aloeL.jpg" "$data/aloeR.jpg" "$data/aloeGT.png"; do
 done
 [[ -x "$binary" ]] || { echo "aloe.sh: $binary is missing: build first (see README)" >&2; exit 1; }
 
+# The CRF's left-right check as well (the model_crf_lrc row), unless the CRF is off.
+check=(--crf-lrc)
+for arg in "$@"; do [[ "$arg" == --no-crf ]] && check=(); done
+
 path=(--fast-cpu)
 if "$binary" devices | grep -Eq '\[(discrete|integrated|virtual),'; then path=(); fi
 
 exec "$binary" stereo "$data/aloeL.jpg" "$data/aloeR.jpg" --model "$model" --out "$out" \
-  --scale "$scale" --max-disparity "$max_disparity" --truth "$data/aloeGT.png" "${path[@]}" "$@"
+  --scale "$scale" --max-disparity "$max_disparity" --truth "$data/aloeGT.png" "${path[@]}" "${check[@]}" "$@"
