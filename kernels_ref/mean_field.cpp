@@ -42,6 +42,40 @@ double centred_y(const CrfImage& image, std::size_t i) {
   return static_cast<double>(i / static_cast<std::size_t>(image.width)) - 0.5 * (image.height - 1);
 }
 
+void check_label_grid(int labels, int columns, std::span<const float> slopes) {
+  if (columns < 1 || labels % columns != 0)
+    throw std::invalid_argument("mean field: " + std::to_string(labels) + " labels are no grid " + std::to_string(columns) +
+                                " wide");
+  if (!slopes.empty()) throw std::invalid_argument("mean field: a label grid has no local planes (planarity off)");
+}
+
+// The grid compatibility applied in place: per pixel, M(l) = Σ_l' a(l') w(|Δcol|) w(|Δrow|)
+// over the sources within the truncation of target l in both axes, w(k) = exp(-k²/2σ²)
+// (σ² < 1/kTruncation² reaches no neighbour: w = [1]).
+void grid_messages(std::span<float> mass_then_messages, std::size_t pixels, int labels, int columns, float sigma_pln) {
+  const int rows = labels / columns;
+  const double s2 = static_cast<double>(sigma_pln) * sigma_pln;
+  const int reach = static_cast<int>(std::floor(kTruncation * std::sqrt(s2)));
+  std::vector<double> w(static_cast<std::size_t>(reach) + 1);
+  for (int k = 0; k <= reach; ++k) w[static_cast<std::size_t>(k)] = std::exp(-k * k / (2.0 * s2));
+  const auto ul = static_cast<std::size_t>(labels);
+  parallel_for(0, static_cast<std::ptrdiff_t>(pixels), [&](std::ptrdiff_t pi) {
+    float* m = mass_then_messages.data() + static_cast<std::size_t>(pi) * ul;
+    const std::vector<float> a(m, m + ul);
+    for (int row = 0; row < rows; ++row)
+      for (int col = 0; col < columns; ++col) {
+        double sum = 0.0;
+        for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
+          for (int c = std::max(0, col - reach); c <= std::min(columns - 1, col + reach); ++c) {
+            const double source = a[static_cast<std::size_t>(r * columns + c)];
+            if (source > kNegligibleMass)
+              sum += source * w[static_cast<std::size_t>(std::abs(r - row))] * w[static_cast<std::size_t>(std::abs(c - col))];
+          }
+        m[row * columns + col] = static_cast<float>(sum);
+      }
+  });
+}
+
 }  // namespace
 
 std::vector<float> crf_features(const CrfImage& image, const CrfParams& params) {
@@ -70,8 +104,14 @@ NormalisedFilter brute_force_filter(std::span<const float> features, int dims) {
 }
 
 void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, std::span<const float> q, int labels,
-                       std::span<const float> slopes, float sigma_pln, std::span<float> messages) {
+                       std::span<const float> slopes, float sigma_pln, std::span<float> messages, int label_columns) {
   check_sizes(image, q, labels, slopes, messages);
+  if (label_columns > 0) {
+    check_label_grid(labels, label_columns, slopes);
+    filter(q, labels, messages);  // one value channel per label: k̂-weighted masses a_i(l')
+    grid_messages(messages, image.pixels(), labels, label_columns, sigma_pln);
+    return;
+  }
   const std::size_t n = image.pixels();
   const auto ul = static_cast<std::size_t>(labels);
   const double s2_plane = static_cast<double>(sigma_pln) * sigma_pln;
@@ -135,6 +175,8 @@ void exact_messages(const CrfImage& image, const CrfParams& params, std::span<co
   const double loc = 1.0 / (2.0 * params.sigma_loc * params.sigma_loc);
   const double app = 1.0 / (2.0 * params.sigma_app * params.sigma_app);
   const double pln = 1.0 / (2.0 * params.sigma_pln * params.sigma_pln);
+  if (params.label_columns > 0) check_label_grid(labels, params.label_columns, slopes);
+  const auto columns = static_cast<std::size_t>(std::max(params.label_columns, 0));
   parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
     const auto i = static_cast<std::size_t>(pi);
     const double px = slopes.empty() ? 0.0 : slopes[2 * i], py = slopes.empty() ? 0.0 : slopes[2 * i + 1];
@@ -154,8 +196,16 @@ void exact_messages(const CrfImage& image, const CrfParams& params, std::span<co
         const double w = k * q[j * ul + source];
         if (w == 0.0) continue;
         for (std::size_t l = 0; l < ul; ++l) {
-          const double r = static_cast<double>(source) - static_cast<double>(l) - shift;
-          sum[l] += w * std::exp(-r * r * pln);
+          double r2 = 0.0;
+          if (columns > 0) {  // distance on the label grid
+            const double dc = static_cast<double>(source % columns) - static_cast<double>(l % columns);
+            const double dr = static_cast<double>(source / columns) - static_cast<double>(l / columns);
+            r2 = dc * dc + dr * dr;
+          } else {
+            const double r = static_cast<double>(source) - static_cast<double>(l) - shift;
+            r2 = r * r;
+          }
+          sum[l] += w * std::exp(-r2 * pln);
         }
       }
     }
@@ -222,6 +272,8 @@ MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, 
     throw std::invalid_argument("mean field: the unary is not " + std::to_string(image.width) + " x " +
                                 std::to_string(image.height) + " x " + std::to_string(labels));
   if (params.iterations < 0) throw std::invalid_argument("mean field: negative iteration count");
+  if (params.label_columns > 0 && params.planarity)
+    throw std::invalid_argument("mean field: a label grid has no local planes (planarity off)");
   const std::vector<float> features = crf_features(image, params);
   std::unique_ptr<PermutohedralLattice> lattice;
   NormalisedFilter filter;
@@ -241,7 +293,7 @@ MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, 
                                 plane_fit_params(params, it));
     }
     if (passing == MessagePassing::lattice)
-      filtered_messages(filter, image, result.q, labels, slopes, params.sigma_pln, messages);
+      filtered_messages(filter, image, result.q, labels, slopes, params.sigma_pln, messages, params.label_columns);
     else
       exact_messages(image, params, result.q, labels, slopes, messages);
     const float change = mean_field_update(unary, messages, params.weight, labels, result.q);

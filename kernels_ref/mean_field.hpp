@@ -50,6 +50,11 @@ struct CrfParams {
   int ransac_samples = 32;   // local_planes.hpp
   int ransac_hypotheses = 16;
   std::uint64_t seed = 1;
+  // 0: the labels are one axis (stereo disparities). Else they form a row-major grid
+  // this many labels wide (optical flow: rows of fx for each fy), and the compatibility
+  // is the Gaussian of the distance in both grid axes, μ(l, l') = exp(-|g(l) - g(l')|²/2σ_pln²),
+  // without planes (planarity must be off).
+  int label_columns = 0;
 };
 
 // The image the kernels read: colour per pixel (any 3 components, e.g. B, G, R 0..255).
@@ -69,8 +74,10 @@ NormalisedFilter brute_force_filter(std::span<const float> features, int dims); 
 
 // Messages M (pixels x labels) from marginals q (pixels x labels) and slopes
 // (pixels x 2, labels per pixel; empty: p = 0), by the moment-matched filtering above.
+// label_columns > 0: labels on that grid (CrfParams::label_columns), slopes empty; each
+// target gathers the filtered mass of the sources within the truncation in both axes.
 void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, std::span<const float> q, int labels,
-                       std::span<const float> slopes, float sigma_pln, std::span<float> messages);
+                       std::span<const float> slopes, float sigma_pln, std::span<float> messages, int label_columns = 0);
 // The exact messages by brute force, O(N² L²): the test oracle.
 void exact_messages(const CrfImage& image, const CrfParams& params, std::span<const float> q, int labels,
                     std::span<const float> slopes, std::span<float> messages);

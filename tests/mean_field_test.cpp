@@ -84,6 +84,51 @@ TEST(MeanField, LatticeMatchesExactMessagePassingWithoutPlanarity) {
   EXPECT_LT(error, 0.03f);
 }
 
+// Flow-like labels: a 3 x 3 grid of vectors (label = 3 row + column). Left region at
+// grid point (0, 1), right at (2, 2); a noisy unary of the grid distance to it.
+TEST(MeanField, LabelGridLatticeMatchesExactMessagePassing) {
+  constexpr int kColumns = 3, kGridLabels = 9;
+  Scene s = make_scene();
+  s.unary.clear();
+  testing::Random random(77);
+  const auto unit = [&] { return static_cast<float>(random.next() >> 11) * 0x1.0p-53f; };
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const int true_column = x < kWidth / 2 ? 0 : 2, true_row = x < kWidth / 2 ? 1 : 2;
+      for (int l = 0; l < kGridLabels; ++l) {
+        const float distance = std::hypot(static_cast<float>(l % kColumns - true_column), static_cast<float>(l / kColumns - true_row));
+        s.unary.push_back(2.0f * (0.6f * distance + 1.6f * unit() - 0.8f));
+      }
+    }
+  CrfParams params = test_params(false);
+  params.label_columns = kColumns;
+  const MeanFieldResult lattice = mean_field(s.image(), s.unary, kGridLabels, params, MessagePassing::lattice);
+  const MeanFieldResult exact = mean_field(s.image(), s.unary, kGridLabels, params, MessagePassing::brute_force);
+  std::vector<float> unary_only(s.unary.size());
+  mean_field_update(s.unary, {}, 0.0f, kGridLabels, unary_only);
+  const float error = max_abs_difference(lattice.q, exact.q), moved = max_abs_difference(unary_only, exact.q);
+  // The grid's compatibility is not the 1-D one over the label index.
+  CrfParams one_axis = params;
+  one_axis.label_columns = 0;
+  const float grid_effect =
+      max_abs_difference(exact.q, mean_field(s.image(), s.unary, kGridLabels, one_axis, MessagePassing::brute_force).q);
+  std::printf("label grid: marginals max |lattice - exact| %.4f (mean %.5f); the CRF moved them by up to %.4f; "
+              "a 1-D compatibility instead changes them by up to %.4f\n",
+              error, mean_abs_difference(lattice.q, exact.q), moved, grid_effect);
+  // Measured: max 0.0027, mean 0.0002 (smoother marginals than the 8-label scene's, so
+  // less of the lattice's error survives); the CRF moves them by 0.34 and the grid's
+  // compatibility against the 1-D one changes them by as much.
+  EXPECT_GT(moved, 0.2f);
+  EXPECT_GT(grid_effect, 0.2f);
+  EXPECT_LT(error, 0.005f);
+  // The grid must divide the labels, and has no planes.
+  params.label_columns = 4;
+  EXPECT_THROW(mean_field(s.image(), s.unary, kGridLabels, params), std::invalid_argument);
+  params.label_columns = kColumns;
+  params.planarity = true;
+  EXPECT_THROW(mean_field(s.image(), s.unary, kGridLabels, params), std::invalid_argument);
+}
+
 TEST(MeanField, PlanarMessagesAgainstExactBruteForce) {
   // Fixed marginals (one mean-field step from the unary) and the true planes: the moment
   // matching alone (exact filtering), and with the lattice, against exact messages.
