@@ -149,6 +149,26 @@ TEST_F(DeviceMeanFieldTest, FlatMarginalsMatchTheReference) {
   for (std::size_t k = 0; k < expected.changes.size(); ++k) EXPECT_NEAR(actual.changes[k], expected.changes[k], 1e-5);
 }
 
+// A label grid (flow vectors: 16 labels as 4 x 4, no planes), the messages gathered per
+// target on both axes: the same float-against-double rounding as the flat case above,
+// the same bound. A loop budget of 400 leaves one target per invocation (a target's
+// 11 x 11 window of sources is 144 loop iterations).
+TEST_F(DeviceMeanFieldTest, LabelGridMarginalsMatchTheReference) {
+  const Scene s = make_scene(80, 60, 16, 25);
+  CrfParams params = params_for(false, 3);
+  params.label_columns = 4;
+  const MeanFieldResult expected = mean_field(s.image(), s.unary, s.labels, params);
+  for (const std::uint32_t budget : {0u, 400u}) {
+    const MeanFieldResult actual = DeviceMeanField(vulkan(), s.image(), s.labels, params, 0, budget).run(s.unary);
+    const MarginalAgreement a = compare_marginals(expected.q, actual.q, s.labels, 1e-4f, 1e-5f);
+    std::printf("label grid 80x60x(4x4), loop budget %u: %s\n", budget, a.describe().c_str());
+    EXPECT_LT(a.max_abs, 1e-5) << budget;
+    EXPECT_EQ(a.argmax_differ_not_tie, 0u) << budget;
+  }
+  params.planarity = true;
+  EXPECT_THROW(DeviceMeanField(vulkan(), s.image(), s.labels, params), std::invalid_argument);
+}
+
 // With planarity the plane fit reads the argmax labels, and a near-tie (the top two
 // marginals within float rounding) may be decided differently by the two runs: that
 // pixel's label, then the RANSAC inliers and planes of pixels around it differ, so their

@@ -3,10 +3,12 @@
 #include "host/channel_chunks.hpp"
 #include "host/crf/device_transfer.hpp"
 #include "kernels_ref/local_planes.hpp"
+#include "crf_messages.inc"
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -21,6 +23,7 @@ struct MessagesPush {
   std::int32_t labels, target_range, width, height;
   float sigma2;
   std::uint32_t planar;
+  std::int32_t label_columns;
 };
 struct UpdatePush {
   std::uint32_t pixels;
@@ -80,7 +83,19 @@ DeviceMeanField::DeviceMeanField(const vk::Context& context, const CrfImage& ima
     throw std::runtime_error("device mean field: " + std::to_string(labels) + " labels need " +
                              std::to_string(3 * labels + 3) + " loop iterations per pixel, above the device's limit of " +
                              std::to_string(budget) + "; use the CPU reference");
-  target_range_ = static_cast<int>(std::min<std::uint64_t>(ul, budget / (ul + 1) - 1));
+  if (params.label_columns > 0) {
+    // A grid target gathers a (2 reach + 1)² window of sources (shaders/crf_messages.comp).
+    if (params.planarity || labels % params.label_columns != 0)
+      throw std::invalid_argument("device mean field: " + std::to_string(labels) + " labels are no grid " +
+                                  std::to_string(params.label_columns) + " wide without planes");
+    const auto reach = static_cast<std::uint64_t>(std::floor(MB_CRF_TRUNCATION * params.sigma_pln));
+    const std::uint64_t window = 2 * reach + 2;  // its loop iterations per axis, the exit test included
+    target_range_ = budget / (window * window) < 2
+                        ? 0
+                        : static_cast<int>(std::min<std::uint64_t>(ul, budget / (window * window) - 1));
+  } else {
+    target_range_ = static_cast<int>(std::min<std::uint64_t>(ul, budget / (ul + 1) - 1));
+  }
   if (target_range_ < 1)
     throw std::runtime_error("device mean field: " + std::to_string(labels) + " labels exceed the loop budget of the messages");
   if (n * 2 * sizeof(float) > effective_binding_limit(context.info().largest_binding(), binding_limit))
@@ -108,7 +123,8 @@ void DeviceMeanField::record_messages() {
   for (std::size_t chunk = 0; chunk < chunks_.count(); ++chunk) {
     const std::size_t first = chunks_.first(chunk), size = chunks_.size(chunk);
     const MessagesPush push{static_cast<std::uint32_t>(first), static_cast<std::uint32_t>(size), labels_, target_range_,
-                            width_, height_, params_.sigma_pln * params_.sigma_pln, params_.planarity ? 1u : 0u};
+                            width_, height_, params_.sigma_pln * params_.sigma_pln, params_.planarity ? 1u : 0u,
+                            params_.label_columns};
     const std::size_t filtered_stride = moments_ * ul * sizeof(float), stride = ul * sizeof(float);
     const std::array<vk::BufferRange, 3> bindings{{{&filtered_, first * filtered_stride, size * filtered_stride},
                                                    {&slopes_},
