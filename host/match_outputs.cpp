@@ -1,5 +1,6 @@
 #include "host/match_outputs.hpp"
 
+#include "host/crf/flow_crf.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/disparity.hpp"
 #include "host/io/atomic_file.hpp"
@@ -53,6 +54,16 @@ std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, 
          "NaN where the candidate leaves the second image\"}\n";
 }
 
+// "; CRF (vulkan): 5 mean-field iterations, 120 ms each"
+std::string crf_summary(const MeanFieldResult& mf, const vk::Context* device) {
+  double total_ms = 0.0;
+  for (const double ms : mf.iteration_ms) total_ms += ms;
+  char text[96];
+  std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference",
+                mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0);
+  return text;
+}
+
 std::string write_stereo(const std::string& out, const MatchSpec& spec, const OutputSettings& settings,
                          const vk::Context* device, const cv::Mat& first, const cv::Mat& second,
                          std::span<const float> cost) {
@@ -72,12 +83,7 @@ std::string write_stereo(const std::string& out, const MatchSpec& spec, const Ou
   if (settings.crf) {
     const StereoCrfResult regularised = regularise_stereo(volume, first, valid, *settings.crf, device);
     write_stereo_crf_outputs(out, regularised, spec.d_min, spec.d_max);
-    const MeanFieldResult& mf = regularised.mean_field;
-    double total_ms = 0.0;
-    for (const double ms : mf.iteration_ms) total_ms += ms;
-    std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference",
-                  mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0);
-    summary += text;
+    summary += crf_summary(regularised.mean_field, device);
     if (settings.crf_left_right_check) {
       const cv::Mat checked = consistent_disparity(regularised.disparity,
                                                    regularise_stereo_right_view(volume, second, *settings.crf, device));
@@ -90,12 +96,17 @@ std::string write_stereo(const std::string& out, const MatchSpec& spec, const Ou
   return summary;
 }
 
-std::string write_flow(const std::string& out, const MatchSpec& spec, int width, int height,
-                       std::span<const float> cost) {
-  const cv::Mat flow = flow_winner_take_all(cost, width, height, spec.candidates);
+std::string write_flow(const std::string& out, const MatchSpec& spec, const OutputSettings& settings,
+                       const vk::Context* device, const cv::Mat& first, std::span<const float> cost) {
+  const auto scale = static_cast<float>(std::max(spec.flow_range, 1));
+  const cv::Mat flow = flow_winner_take_all(cost, first.cols, first.rows, spec.candidates);
   io::write_flo(out + "/flow.flo", flow);
-  io::write_png(out + "/preview.png", io::colourise_flow(flow, static_cast<float>(std::max(spec.flow_range, 1))));
-  return "winner-take-all flow written";
+  io::write_png(out + "/preview.png", io::colourise_flow(flow, scale));
+  if (!settings.crf) return "winner-take-all flow written";
+  const FlowCrfResult regularised = regularise_flow(cost, first, spec.candidates, *settings.crf, device);
+  io::write_flo(out + "/flow_crf.flo", regularised.flow);
+  io::write_png(out + "/preview_crf.png", io::colourise_flow(regularised.flow, scale));
+  return "winner-take-all flow written" + crf_summary(regularised.mean_field, device);
 }
 
 std::string write_change(const std::string& out, int width, int height, std::span<const float> cost) {
@@ -140,7 +151,10 @@ std::vector<std::string> match_output_files(const std::string& mode, const Outpu
     files.insert(files.end(), {"disparity.pfm", "disparity.png", "valid.png", "preview.png"});
     if (settings.crf) files.insert(files.end(), {"disparity_crf.pfm", "confidence.png", "preview_crf.png"});
     if (settings.crf && settings.crf_left_right_check) files.push_back("disparity_crf_lrc.pfm");
-  } else if (mode == "flow") files.insert(files.end(), {"flow.flo", "preview.png"});
+  } else if (mode == "flow") {
+    files.insert(files.end(), {"flow.flo", "preview.png"});
+    if (settings.crf) files.insert(files.end(), {"flow_crf.flo", "preview_crf.png"});
+  }
   else if (mode == "change") files.insert(files.end(), {"change.png", "preview.png"});
   else throw std::invalid_argument("unknown matching mode '" + mode + "' (stereo, flow, change)");
   return files;
@@ -157,7 +171,7 @@ std::string write_match_outputs(const std::string& out_dir, const MatchSpec& spe
   io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
                             std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
   if (spec.mode == "stereo") return write_stereo(out_dir, spec, settings, provenance.device, first, second, cost);
-  if (spec.mode == "flow") return write_flow(out_dir, spec, width, height, cost);
+  if (spec.mode == "flow") return write_flow(out_dir, spec, settings, provenance.device, first, cost);
   if (spec.mode == "change") return write_change(out_dir, width, height, cost);
   throw std::invalid_argument("unknown matching mode '" + spec.mode + "' (stereo, flow, change)");
 }

@@ -112,13 +112,16 @@ TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
 TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
   std::string log;
   ASSERT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") +
-                    " --fast-cpu --baselines --flow-range 4 --json " + file("flow.jsonl"),
+                    " --fast-cpu --baselines --flow-range 4 --crf --crf-iterations 2 --json " + file("flow.jsonl"),
                 &log),
             0)
       << log;
   const std::string flow = contents(file("flow.jsonl"));
   EXPECT_LT(json_value(flow, "Shift", "dis", "epe_all"), 1.0);
   EXPECT_GE(json_value(flow, "Shift", "model", "epe_all"), 0.0);
+  EXPECT_GE(json_value(flow, "Shift", "model_crf", "epe_all"), 0.0);
+  EXPECT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") + " --crf --crf-planarity on", &log), 2);
+  EXPECT_NE(log.find("local planes are for stereo disparities, not flow vectors"), std::string::npos) << log;
 
   EXPECT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") + " --fast-cpu --baselines",
                 &log),

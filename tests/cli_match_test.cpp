@@ -111,6 +111,28 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   EXPECT_EQ(io::read_npy(file("flow/cost.npy")).shape, (std::vector<std::size_t>{kHeight, kWidth, 5, 5}));
   const cv::Mat flow = io::read_flo(file("flow/flow.flo"));
   EXPECT_EQ(flow.size(), cv::Size(kWidth, kHeight));
+  EXPECT_FALSE(fs::exists(file("flow/flow_crf.flo")));
+  // Regularised over the 5 x 5 candidate vectors: every vector is one of them.
+  ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
+                    file("flow_crf") + " --flow-range 2 --fast-cpu --no-volume --crf --crf-iterations 2",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("CRF (CPU reference): 2 mean-field iterations"), std::string::npos) << log;
+  const cv::Mat regularised = io::read_flo(file("flow_crf/flow_crf.flo"));
+  ASSERT_EQ(regularised.size(), cv::Size(kWidth, kHeight));
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const cv::Vec2f v = regularised.at<cv::Vec2f>(y, x);
+      ASSERT_TRUE(v[0] == std::round(v[0]) && std::abs(v[0]) <= 2 && v[1] == std::round(v[1]) && std::abs(v[1]) <= 2)
+          << x << "," << y << ": " << v[0] << ", " << v[1];
+    }
+  EXPECT_EQ(io::read_image_unchanged(file("flow_crf/preview_crf.png")).size(), cv::Size(kWidth, kHeight));
+  EXPECT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
+                    file("flow_lrc") + " --crf --crf-lrc",
+                &log),
+            2);
+  EXPECT_NE(log.find("--crf-lrc is a stereo check"), std::string::npos) << log;
   ASSERT_EQ(run("change " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
                     file("change") + " --no-volume",
                 &log),

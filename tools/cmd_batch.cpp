@@ -105,12 +105,9 @@ int run_batch(std::span<char* const> args) {
   options.model_path = required_option(parser, "batch", "model", "FILE");
   options.out_dir = required_option(parser, "batch", "out", "DIR");
   options.output = output_settings_from_options(parser);
-  const CrfParams crf = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
-  if (crf_enabled(parser, false)) {
-    if (options.spec.mode != "stereo") throw cli::UsageError("batch: --crf is for --mode stereo");
-    options.output.crf = crf;
-  }
-  options.output.crf_left_right_check = crf_left_right_check(parser, options.output.crf.has_value());
+  const CrfSelection crf = crf_on_request(parser, options.spec.mode);
+  options.output.crf = crf.params;
+  options.output.crf_left_right_check = crf.left_right_check;
   options.scale = parser.get_double("scale");
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
   options.path = evaluation_path_from_options(parser, "batch");

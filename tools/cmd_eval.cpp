@@ -1,6 +1,7 @@
 // `matchboost eval`: a model (and, with --baselines, OpenCV's classical methods) run on
 // every pair of a dataset folder and scored against its ground truth (README "Evaluating").
 
+#include "host/crf/flow_crf.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/datasets/dataset.hpp"
 #include "host/datasets/scaling.hpp"
@@ -161,7 +162,13 @@ class Evaluation {
     const std::vector<CandidateOffset> candidates = flow_candidates(s_.flow_range, s_.flow_stride);
     const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
     const cv::Mat model = flow_winner_take_all(cost, pair.first.cols, pair.first.rows, candidates);
-    table_.add(pair.name, "model", flow_row(model, pair), elapsed_ms(start));
+    const double unary_ms = elapsed_ms(start);
+    table_.add(pair.name, "model", flow_row(model, pair), unary_ms);
+    if (s_.crf) {
+      const auto crf_start = Clock::now();
+      const FlowCrfResult r = regularise_flow(cost, pair.first, candidates, *s_.crf, matcher_.context());
+      table_.add(pair.name, "model_crf", flow_row(r.flow, pair), unary_ms + elapsed_ms(crf_start));
+    }
     if (!s_.baselines) return;
     start = Clock::now();
     const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second);
@@ -208,7 +215,8 @@ int run_eval(std::span<char* const> args) {
                         "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
                         "optical flow, or a thresholded colour difference. Stereo --crf adds the regularised\n"
                         "disparity ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes);\n"
-                        "--crf-lrc its left-right check ('model_crf_lrc', unconfirmed pixels as holes).");
+                        "--crf-lrc its left-right check ('model_crf_lrc', unconfirmed pixels as holes). Flow --crf adds\n"
+                        "the regularised flow ('model_crf'; the CRF over the candidate vectors, no planes).");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
@@ -243,12 +251,9 @@ int run_eval(std::span<char* const> args) {
     s.max_disparity = parser.get_int("max-disparity");
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
   }
-  const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
-  if (crf_enabled(parser, false)) {
-    if (s.task != datasets::Task::stereo) throw cli::UsageError("eval: --crf is for --mode stereo");
-    s.crf = crf;
-  }
-  s.crf_left_right_check = crf_left_right_check(parser, s.crf.has_value());
+  const CrfSelection crf = crf_on_request(parser, parser.get("mode"));
+  s.crf = crf.params;
+  s.crf_left_right_check = crf.left_right_check;
   if (parser.is_set("cpu") && parser.is_set("fast-cpu")) throw cli::UsageError("eval: --cpu and --fast-cpu exclude each other");
 
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);

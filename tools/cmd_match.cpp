@@ -88,11 +88,15 @@ int run_flow(std::span<char* const> args) {
   cli::ArgParser parser("flow",
                         "Optical flow: the cost of every pixel x of the first frame against x + (fx, fy) of the\n"
                         "second, for fx, fy in [-range, range] in steps of the stride, then the winner-take-all\n"
-                        "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury) and preview.png.");
+                        "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury) and preview.png;\n"
+                        "with --crf, regularised over the candidate vectors, also flow_crf.flo and preview_crf.png.");
   add_pair_options(parser);
   add_flow_range_options(parser);
+  add_crf_options(parser, false, "flow_crf.flo, preview_crf.png; --crf-sigma-pln in flow steps");
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, spec_from_options(parser, "flow"), output_settings_from_options(parser));
+  OutputSettings settings = output_settings_from_options(parser);
+  settings.crf = flow_crf_params(parser);
+  return run_match_command(parser, spec_from_options(parser, "flow"), settings);
 }
 
 int run_change(std::span<char* const> args) {

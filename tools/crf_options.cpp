@@ -19,10 +19,10 @@ float positive(const cli::ArgParser& parser, const std::string& name) {
 
 }  // namespace
 
-void add_crf_options(cli::ArgParser& parser, bool on_by_default) {
+void add_crf_options(cli::ArgParser& parser, bool on_by_default, const std::string& outputs) {
   const CrfParams d;
-  parser.flag("crf", std::string("regularise with the fully connected CRF (writes disparity_crf.pfm, confidence.png, "
-                                 "preview_crf.png)") + (on_by_default ? " (the default)" : ""));
+  parser.flag("crf", "regularise with the fully connected CRF (writes " + outputs + ")" +
+                         (on_by_default ? " (the default)" : ""));
   parser.flag("no-crf", std::string("no regularisation") + (on_by_default ? "" : " (the default)"));
   parser.option("crf-sigma-app", "S", std::to_string(static_cast<int>(d.sigma_app)), "CRF colour kernel width, 8-bit units");
   parser.option("crf-sigma-loc", "S", std::to_string(static_cast<int>(d.sigma_loc)), "CRF spatial kernel width, pixels");
@@ -44,6 +44,26 @@ bool crf_enabled(const cli::ArgParser& parser, bool on_by_default) {
 bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on) {
   if (parser.is_set("crf-lrc") && !crf_on) throw cli::UsageError("--crf-lrc checks the CRF's result: it needs the CRF on");
   return parser.is_set("crf-lrc");
+}
+
+std::optional<CrfParams> flow_crf_params(const cli::ArgParser& parser) {
+  const CrfParams params = crf_params(parser);  // checked even when the CRF is off
+  if (params.planarity) throw cli::UsageError("--crf-planarity on: local planes are for stereo disparities, not flow vectors");
+  if (parser.is_set("crf-lrc")) throw cli::UsageError("--crf-lrc is a stereo check");
+  if (!crf_enabled(parser, false)) return std::nullopt;
+  return params;
+}
+
+CrfSelection crf_on_request(const cli::ArgParser& parser, const std::string& mode) {
+  if (mode == "flow") return {flow_crf_params(parser), false};
+  CrfSelection selection;
+  const CrfParams params = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
+  if (crf_enabled(parser, false)) {
+    if (mode != "stereo") throw cli::UsageError(parser.command() + ": --crf is for --mode stereo or flow");
+    selection.params = params;
+  }
+  selection.left_right_check = crf_left_right_check(parser, selection.params.has_value());
+  return selection;
 }
 
 CrfParams crf_params(const cli::ArgParser& parser) {

@@ -1,0 +1,32 @@
+#pragma once
+// The fully connected CRF over an optical-flow cost volume: the labels are the flow
+// candidates, a square grid of vectors (host/matcher.hpp flow_candidates), with the
+// Gaussian compatibility of their distance on that grid (CrfParams::label_columns) and
+// no local planes; the kernels on the first frame's colours. Every pixel keeps its unary
+// (flow has no inverse-matching check).
+
+#include "host/crf/stereo_crf.hpp"
+#include "host/vk/context.hpp"
+#include "kernels_ref/mean_field.hpp"
+#include "kernels_ref/stumps.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <span>
+
+namespace matchboost {
+
+struct FlowCrfResult {
+  MeanFieldResult mean_field;  // marginals (pixels x candidates)
+  cv::Mat flow;                // CV_32FC2: the candidate of largest marginal
+};
+
+// `cost`: pixels x candidates (cost = -H, NaN outside the second frame), `candidates`
+// from flow_candidates (steps x steps, x fastest). σ_pln is in grid steps. On `device`,
+// or the CPU reference when it is null. std::invalid_argument for sizes that disagree,
+// candidates that are no square grid, or planarity on.
+FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_bgr,
+                              std::span<const CandidateOffset> candidates, const CrfParams& params,
+                              const vk::Context* device = nullptr);
+
+}  // namespace matchboost
