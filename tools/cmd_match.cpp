@@ -71,7 +71,7 @@ int run_stereo(std::span<char* const> args) {
   if (!parser.parse(args, std::cout)) return 0;
   const MatchSpec spec = spec_from_options(parser, "stereo");
   OutputSettings settings = output_settings_from_options(parser);
-  const CrfParams crf = crf_params(parser);  // checked even when the CRF is off
+  const CrfParams crf = crf_params(parser, "stereo");  // checked even when the CRF is off
   if (crf_enabled(parser, true)) settings.crf = crf;
   settings.crf_left_right_check = crf_left_right_check(parser, settings.crf.has_value());
   const double truth_scale = parser.get_double("truth-scale");

@@ -6,10 +6,13 @@ namespace {
 
 // Off: on the evaluation set the planes raised the regularised bad-2 rate (README).
 constexpr const char* kPlanarityDefault = "off";
-// The commands' pairwise weight, above CrfParams' 2: chosen on the held-out Middlebury
-// 2001 pair (bull) with the shipped stereo model, where bad-2 fell from 2.7 % at 2 to
-// 1.9 % at 8 and stayed there at 16 and 32 (assets/README.md).
-constexpr int kWeightDefault = 8;
+// The commands' pairwise weights (--crf-weight auto), above CrfParams' 2. Stereo: chosen
+// on the held-out Middlebury 2001 pair (bull) with the shipped stereo model, where bad-2
+// fell from 2.7 % at 2 to 1.9 % at 8 and stayed there at 16 and 32, and confirmed on the
+// training scenes. Flow: on the flow training pairs the end-point error fell with the
+// weight up to 64 (assets/README.md).
+constexpr int kStereoWeight = 8;
+constexpr int kFlowWeight = 64;
 
 float positive(const cli::ArgParser& parser, const std::string& name) {
   const double v = parser.get_double(name);
@@ -27,7 +30,9 @@ void add_crf_options(cli::ArgParser& parser, bool on_by_default, const std::stri
   parser.option("crf-sigma-app", "S", std::to_string(static_cast<int>(d.sigma_app)), "CRF colour kernel width, 8-bit units");
   parser.option("crf-sigma-loc", "S", std::to_string(static_cast<int>(d.sigma_loc)), "CRF spatial kernel width, pixels");
   parser.option("crf-sigma-pln", "S", std::to_string(static_cast<int>(d.sigma_pln)), "CRF label-compatibility (plane) width, disparities");
-  parser.option("crf-weight", "W", std::to_string(kWeightDefault), "CRF pairwise weight, in unary energy units (unary = 2 x cost)");
+  parser.option("crf-weight", "W", "auto",
+                "CRF pairwise weight, in unary energy units (unary = 2 x cost); auto: " + std::to_string(kStereoWeight) +
+                    " for stereo, " + std::to_string(kFlowWeight) + " for flow");
   parser.option("crf-iterations", "N", std::to_string(d.iterations), "CRF mean-field iterations at most (stops earlier once marginals move < 1e-3)");
   parser.option("crf-planarity", "on|off", kPlanarityDefault,
                 "CRF label compatibility around each pixel's RANSAC local plane (on) or around its own\n"
@@ -47,7 +52,7 @@ bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on) {
 }
 
 std::optional<CrfParams> flow_crf_params(const cli::ArgParser& parser) {
-  const CrfParams params = crf_params(parser);  // checked even when the CRF is off
+  const CrfParams params = crf_params(parser, "flow");  // checked even when the CRF is off
   if (params.planarity) throw cli::UsageError("--crf-planarity on: local planes are for stereo disparities, not flow vectors");
   if (parser.is_set("crf-lrc")) throw cli::UsageError("--crf-lrc is a stereo check");
   if (!crf_enabled(parser, false)) return std::nullopt;
@@ -57,7 +62,7 @@ std::optional<CrfParams> flow_crf_params(const cli::ArgParser& parser) {
 CrfSelection crf_on_request(const cli::ArgParser& parser, const std::string& mode) {
   if (mode == "flow") return {flow_crf_params(parser), false};
   CrfSelection selection;
-  const CrfParams params = crf_params(parser);  // checked even when the CRF is off, as `stereo` does
+  const CrfParams params = crf_params(parser, mode);  // checked even when the CRF is off, as `stereo` does
   if (crf_enabled(parser, false)) {
     if (mode != "stereo") throw cli::UsageError(parser.command() + ": --crf is for --mode stereo or flow");
     selection.params = params;
@@ -66,12 +71,13 @@ CrfSelection crf_on_request(const cli::ArgParser& parser, const std::string& mod
   return selection;
 }
 
-CrfParams crf_params(const cli::ArgParser& parser) {
+CrfParams crf_params(const cli::ArgParser& parser, const std::string& mode) {
   CrfParams p;
+  const bool automatic = parser.get("crf-weight") == "auto";
+  p.weight = automatic ? static_cast<float>(mode == "flow" ? kFlowWeight : kStereoWeight) : positive(parser, "crf-weight");
   p.sigma_app = positive(parser, "crf-sigma-app");
   p.sigma_loc = positive(parser, "crf-sigma-loc");
   p.sigma_pln = positive(parser, "crf-sigma-pln");
-  p.weight = positive(parser, "crf-weight");
   p.iterations = parser.get_int("crf-iterations");
   if (p.iterations < 0) throw cli::UsageError("--crf-iterations must be >= 0");
   p.planarity = parser.get_choice("crf-planarity", {"off", "on"}) == 1;

@@ -19,7 +19,8 @@ bool crf_enabled(const cli::ArgParser& parser, bool on_by_default);
 // --crf-lrc; UsageError when it is set but the CRF is off.
 bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on);
 // UsageError for non-positive widths or weights or a negative iteration count.
-CrfParams crf_params(const cli::ArgParser& parser);
+// --crf-weight auto takes the weight chosen for `mode` ("stereo" or "flow").
+CrfParams crf_params(const cli::ArgParser& parser, const std::string& mode);
 // Flow's CRF (off by default): its parameters with --crf, none without; UsageError for
 // planarity or --crf-lrc, which are for stereo.
 std::optional<CrfParams> flow_crf_params(const cli::ArgParser& parser);
