@@ -1,5 +1,5 @@
 #pragma once
-// The CRF options of `matchboost stereo` (--crf and its parameters) and `bench`.
+// The CRF options of `matchboost stereo`, `flow`, `batch` and `eval` (--crf and its parameters).
 
 #include "kernels_ref/mean_field.hpp"
 #include "tools/cli.hpp"
