@@ -49,25 +49,25 @@ void check_label_grid(int labels, int columns, std::span<const float> slopes) {
   if (!slopes.empty()) throw std::invalid_argument("mean field: a label grid has no local planes (planarity off)");
 }
 
-// The grid compatibility applied in place: per pixel, M(l) = Σ_l' a(l') w(|Δcol|) w(|Δrow|)
-// over the sources within the truncation of target l in both axes, w(k) = exp(-k²/2σ²)
-// (σ² < 1/kTruncation² reaches no neighbour: w = [1]).
-void grid_messages(std::span<float> mass_then_messages, std::size_t pixels, int labels, int columns, float sigma_pln) {
+// The grid compatibility: per pixel, M(l) = Σ_l' a(l') w(|Δcol|) w(|Δrow|) over the
+// sources within the truncation of target l in both axes, w(k) = exp(-k²/2σ²)
+// (σ² < 1/kTruncation² reaches no neighbour: w = [1]). mass: a, pixels x labels.
+void grid_messages(std::span<const float> mass, int labels, int columns, float sigma_pln, std::span<float> messages) {
   const int rows = labels / columns;
   const double s2 = static_cast<double>(sigma_pln) * sigma_pln;
   const int reach = static_cast<int>(std::floor(kTruncation * std::sqrt(s2)));
   std::vector<double> w(static_cast<std::size_t>(reach) + 1);
   for (int k = 0; k <= reach; ++k) w[static_cast<std::size_t>(k)] = std::exp(-k * k / (2.0 * s2));
   const auto ul = static_cast<std::size_t>(labels);
-  parallel_for(0, static_cast<std::ptrdiff_t>(pixels), [&](std::ptrdiff_t pi) {
-    float* m = mass_then_messages.data() + static_cast<std::size_t>(pi) * ul;
-    const std::vector<float> a(m, m + ul);
+  parallel_for(0, static_cast<std::ptrdiff_t>(mass.size() / ul), [&](std::ptrdiff_t pi) {
+    const float* a = mass.data() + static_cast<std::size_t>(pi) * ul;
+    float* m = messages.data() + static_cast<std::size_t>(pi) * ul;
     for (int row = 0; row < rows; ++row)
       for (int col = 0; col < columns; ++col) {
         double sum = 0.0;
         for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
           for (int c = std::max(0, col - reach); c <= std::min(columns - 1, col + reach); ++c) {
-            const double source = a[static_cast<std::size_t>(r * columns + c)];
+            const double source = a[r * columns + c];
             if (source > kNegligibleMass)
               sum += source * w[static_cast<std::size_t>(std::abs(r - row))] * w[static_cast<std::size_t>(std::abs(c - col))];
           }
@@ -108,8 +108,9 @@ void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, st
   check_sizes(image, q, labels, slopes, messages);
   if (label_columns > 0) {
     check_label_grid(labels, label_columns, slopes);
-    filter(q, labels, messages);  // one value channel per label: k̂-weighted masses a_i(l')
-    grid_messages(messages, image.pixels(), labels, label_columns, sigma_pln);
+    std::vector<float> mass(q.size());
+    filter(q, labels, mass);  // one value channel per label: k̂-weighted masses a_i(l')
+    grid_messages(mass, labels, label_columns, sigma_pln, messages);
     return;
   }
   const std::size_t n = image.pixels();

@@ -44,11 +44,7 @@ FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_
   FlowCrfResult result;
   result.mean_field = device ? DeviceMeanField(*device, image, labels, grid).run(unary)
                              : mean_field(image, unary, labels, grid);
-  // The marginals as a cost volume, -log Q, so the unary's decision rule applies.
-  const std::vector<float>& q = result.mean_field.q;
-  std::vector<float> neg_log(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) neg_log[i] = q[i] > 0.0f ? -std::log(q[i]) : NAN;
-  result.flow = flow_winner_take_all(neg_log, first_bgr.cols, first_bgr.rows, candidates);
+  result.flow = flow_winner_take_all(marginals_as_cost(result.mean_field.q), first_bgr.cols, first_bgr.rows, candidates);
   return result;
 }
 

@@ -37,6 +37,12 @@ std::vector<float> crf_colour(const cv::Mat& bgr) {
   return colour;
 }
 
+std::vector<float> marginals_as_cost(std::span<const float> q) {
+  std::vector<float> cost(q.size());
+  for (std::size_t i = 0; i < q.size(); ++i) cost[i] = q[i] > 0.0f ? -std::log(q[i]) : NAN;
+  return cost;
+}
+
 StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& left_bgr, const cv::Mat& valid,
                                   const CrfParams& params, const vk::Context* device) {
   if (left_bgr.cols != volume.width || left_bgr.rows != volume.height)
@@ -48,10 +54,8 @@ StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& lef
   result.mean_field = device ? DeviceMeanField(*device, image, volume.disparities, params).run(unary)
                              : mean_field(image, unary, volume.disparities, params);
 
-  // The marginals as a cost volume, -log Q, so the unary's decision rule applies.
   const std::vector<float>& q = result.mean_field.q;
-  std::vector<float> neg_log(q.size());
-  for (std::size_t i = 0; i < q.size(); ++i) neg_log[i] = q[i] > 0.0f ? -std::log(q[i]) : NAN;
+  const std::vector<float> neg_log = marginals_as_cost(q);
   result.disparity = winner_take_all({volume.width, volume.height, volume.disparities, volume.d_min, neg_log});
 
   result.confidence = cv::Mat(volume.height, volume.width, CV_32FC1);

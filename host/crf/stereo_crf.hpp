@@ -27,6 +27,10 @@ std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid
 // B, G, R of a CV_8UC3 image as floats, pixels x 3: the CRF's appearance feature.
 std::vector<float> crf_colour(const cv::Mat& bgr);
 
+// The marginals as a cost volume, -log Q (NaN where Q = 0), so that the unary's decision
+// rules (winner_take_all, flow_winner_take_all) apply to the CRF's result.
+std::vector<float> marginals_as_cost(std::span<const float> q);
+
 struct StereoCrfResult {
   MeanFieldResult mean_field;  // marginals (pixels x disparities), iterations, timings
   cv::Mat disparity;           // CV_32FC1: winner-take-all on -log Q with sub-pixel refinement
