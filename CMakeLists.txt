@@ -64,6 +64,7 @@ add_library(matchboost_core STATIC
   host/stump_groups.cpp
   host/stumps_device_stereo.cpp
   host/stereo_border.cpp
+  host/device_bands.cpp
   host/device_cells.cpp
   host/classifier.cpp
   host/disparity.cpp

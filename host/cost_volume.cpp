@@ -1,6 +1,7 @@
 #include "host/cost_volume.hpp"
 
 #include "host/channel_chunks.hpp"
+#include "host/device_bands.hpp"
 #include "host/device_cells.hpp"
 #include "host/stump_groups.hpp"
 #include "host/stumps_device_stereo.hpp"
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 #include <stdexcept>
 
 namespace matchboost {
@@ -89,28 +89,15 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
                                                {vk::ReadOnlyBinding::texels(0, VK_FORMAT_R32_UINT),
                                                 vk::ReadOnlyBinding::texels(1, VK_FORMAT_R32_UINT), vk::ReadOnlyBinding::uniform(2)}});
   vk::CommandStream stream(context, static_cast<std::uint32_t>(groups.size()) + 8);
-  const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
-  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
-  std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
-  upload.flush(0, upload.size());
-  vk::Buffer device_stumps(context, stump_bytes + blocks.bytes(), vk::MemoryUse::device);
-  const std::size_t band_bytes = static_cast<std::size_t>(band) * row_bytes;
-  vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
-  vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
-  std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
+  DeviceBands frame(context, uploaded, blocks.bytes(), static_cast<std::size_t>(band) * row_bytes);
+  const vk::Buffer& acc = frame.accumulator();
 
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band);
     const std::size_t bytes = static_cast<std::size_t>(end - row) * row_bytes;
     const DeviceCells::Band cell_band = cells.band(row, end);
     bool any_cells = false;
-    stream.begin();
-    if (row == 0) {
-      stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
-      cells.upload(stream);  // the candidates too
-    }
-    stream.fill_zero(acc, 0, bytes);
-    stream.fill_zero(cells.sums(), 0, cell_band.bytes);
+    frame.begin(stream, cells, row == 0, bytes, cell_band);
     for (const StumpGroup& g : groups) {
       stream.barrier();
       const IntegralShape& shape = image1.shape(static_cast<Representation>(g.representation));
@@ -126,7 +113,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
       const std::array<vk::BufferRange, 5> bindings{
           {{g.chunk1.sums},
            {g.chunk2.sums},
-           {&device_stumps, g.first * sizeof(GpuStump), blocks.bytes()},
+           {&frame.stumps(), g.first * sizeof(GpuStump), blocks.bytes()},
            {by_cells ? &cells.offsets() : &cells.candidates()},
            by_cells ? vk::BufferRange{&cells.sums(), 0, cell_band.bytes} : vk::BufferRange{&acc, 0, bytes}}};
       stream.dispatch(pipeline, bindings, &push, sizeof push,
@@ -135,20 +122,7 @@ void run_device(const vk::Context& context, const RepresentationStack& image1, c
                       "stumps");
       ++stats.dispatches;
     }
-    if (any_cells) {
-      cells.spread(stream, row, end, acc, bytes);
-      ++stats.dispatches;
-    }
-    stream.barrier();
-    stream.copy(acc, 0, download, 0, bytes, "download");
-    stream.barrier();
-    stream.submit_and_wait();
-    for (const vk::KernelTime& t : stream.times())
-      if (t.label == "stumps" || t.label == "cell spread") stats.kernel_ms += t.ms;
-    download.invalidate(0, bytes);
-    std::memcpy(host.data(), download.mapped(), bytes);
-    consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));
-    ++stats.bands;
+    frame.finish(stream, cells, any_cells, row, end, bytes, {"stumps", "cell spread"}, stats, consume);
   }
 }
 

@@ -1,6 +1,7 @@
 #include "host/stumps_device_stereo.hpp"
 
 #include "host/channel_chunks.hpp"
+#include "host/device_bands.hpp"
 #include "host/device_cells.hpp"
 #include "host/stereo_border.hpp"
 #include "host/stumps_fast_stereo.hpp"
@@ -11,7 +12,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -199,18 +199,12 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
       context, {"stumps_stereo_border", 4, sizeof(BorderPush), {block},
                 {vk::ReadOnlyBinding::uniform(0), vk::ReadOnlyBinding::uniform(1), vk::ReadOnlyBinding::texels(2, VK_FORMAT_R32_UINT)}});
   vk::CommandStream stream(context, 3 * static_cast<std::uint32_t>(packed.groups.size()) + 8);
-  const std::size_t stump_bytes = std::max<std::size_t>(uploaded.size(), 1) * sizeof(GpuStump);
   const std::size_t block_bytes = blocks.bytes();
-  vk::Buffer upload(context, stump_bytes, vk::MemoryUse::upload);
-  std::memcpy(upload.mapped(), uploaded.data(), uploaded.size() * sizeof(GpuStump));
-  upload.flush(0, upload.size());
-  vk::Buffer device_stumps(context, stump_bytes + block_bytes, vk::MemoryUse::device);
-  const std::size_t band_bytes = static_cast<std::size_t>(band) * acc_row_bytes;
+  DeviceBands frame(context, uploaded, block_bytes, static_cast<std::size_t>(band) * acc_row_bytes);
+  const vk::Buffer& acc = frame.accumulator();
+  const vk::Buffer& device_stumps = frame.stumps();
   vk::Buffer tables(context, static_cast<std::size_t>(band) * table_row_bytes, vk::MemoryUse::device);
   vk::Buffer columns(context, static_cast<std::size_t>(band) * column_row_bytes, vk::MemoryUse::device);
-  vk::Buffer acc(context, band_bytes, vk::MemoryUse::device);
-  vk::Buffer download(context, band_bytes, vk::MemoryUse::download);
-  std::vector<std::int32_t> host(band_bytes / sizeof(std::int32_t));
 
   for (int row = 0; row < height; row += band) {
     const int end = std::min(height, row + band), rows = end - row;
@@ -220,13 +214,7 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
     on_cells.row_begin = cell_band.first_row, on_cells.rows = cell_band.rows, on_cells.acc = &cells.sums(),
     on_cells.acc_bytes = cell_band.bytes;
     bool any_cells = false;
-    stream.begin();
-    if (row == 0) {
-      stream.copy(upload, 0, device_stumps, 0, stump_bytes, "upload stumps");
-      cells.upload(stream);
-    }
-    stream.fill_zero(acc, 0, bytes);
-    stream.fill_zero(cells.sums(), 0, cell_band.bytes);
+    frame.begin(stream, cells, row == 0, bytes, cell_band);
     for (std::size_t k = 0; k < packed.groups.size(); ++k) {
       const StumpGroup& g = packed.groups[k];
       const GroupPlan& plan = plans[k];
@@ -276,21 +264,8 @@ void run_device_stereo(const vk::Context& context, const RepresentationStack& im
                       "stumps border");
       ++stats.dispatches;
     }
-    if (any_cells) {
-      cells.spread(stream, row, end, acc, bytes);
-      ++stats.dispatches;
-    }
-    stream.barrier();
-    stream.copy(acc, 0, download, 0, bytes, "download");
-    stream.barrier();
-    stream.submit_and_wait();
-    for (const vk::KernelTime& t : stream.times())
-      if (t.label == "stumps" || t.label == "stump tables" || t.label == "stumps border" || t.label == "cell spread")
-        stats.kernel_ms += t.ms;
-    download.invalidate(0, bytes);
-    std::memcpy(host.data(), download.mapped(), bytes);
-    consume(row, end, std::span<const std::int32_t>(host.data(), bytes / sizeof(std::int32_t)));
-    ++stats.bands;
+    frame.finish(stream, cells, any_cells, row, end, bytes, {"stump tables", "stumps", "stumps border", "cell spread"},
+                 stats, consume);
   }
 }
 
