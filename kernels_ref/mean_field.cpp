@@ -92,6 +92,30 @@ void grid_messages(std::span<const float> mass, int labels, int columns, float s
   });
 }
 
+// Without planes every source label's compatibility is the same Gaussian of l - source,
+// an integer: M(l) = Σ_k w(|k|) a(l + k) over |k| <= reach, a 1-D convolution of each
+// pixel's masses (those not above kNegligibleMass taken as 0, as the planar messages skip
+// them) with one weight table, in float, one contiguous (vectorisable) pass per offset k.
+void flat_messages(std::span<const float> mass, int labels, double s2_plane, std::span<float> messages) {
+  const std::vector<double> table = truncated_gaussian_weights(s2_plane);
+  const std::vector<float> w(table.begin(), table.end());
+  const int reach = static_cast<int>(w.size()) - 1;
+  const auto ul = static_cast<std::size_t>(labels), ur = static_cast<std::size_t>(reach);
+  parallel_for(0, static_cast<std::ptrdiff_t>(mass.size() / ul), [&](std::ptrdiff_t pi) {
+    const float* a = mass.data() + static_cast<std::size_t>(pi) * ul;
+    float* m = messages.data() + static_cast<std::size_t>(pi) * ul;
+    thread_local std::vector<float> padded;  // reach zeros, the masses, reach zeros; per worker
+    padded.assign(ul + 2 * ur, 0.0f);
+    for (std::size_t l = 0; l < ul; ++l) padded[ur + l] = a[l] > kNegligibleMass ? a[l] : 0.0f;
+    for (std::size_t l = 0; l < ul; ++l) m[l] = w[0] * padded[ur + l];
+    for (std::size_t k = 1; k <= ur; ++k) {
+      const float* below = padded.data() + ur - k;
+      const float* above = padded.data() + ur + k;
+      for (std::size_t l = 0; l < ul; ++l) m[l] += w[k] * (below[l] + above[l]);
+    }
+  });
+}
+
 }  // namespace
 
 std::vector<float> crf_features(const CrfImage& image, const CrfParams& params) {
@@ -164,26 +188,21 @@ void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, st
     filter(q, labels, filtered);
   }
 
-  // Without planes every source label's compatibility is the same Gaussian of l - source,
-  // an integer: its weights come from one table instead of exp() per source and pixel.
-  const std::vector<double> flat_weight = truncated_gaussian_weights(s2_plane);
-  const int flat_reach = static_cast<int>(flat_weight.size()) - 1;
+  if (!planar) {
+    flat_messages(filtered, labels, s2_plane, messages);
+    return;
+  }
 
   parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
     const auto i = static_cast<std::size_t>(pi);
     const float* f = filtered.data() + i * um * ul;
     float* out = messages.data() + i * ul;
     std::fill_n(out, ul, 0.0f);
-    const double px = planar ? slopes[2 * i] : 0.0, py = planar ? slopes[2 * i + 1] : 0.0;
+    const double px = slopes[2 * i], py = slopes[2 * i + 1];
     const double xi = centred_x(image, i), yi = centred_y(image, i);
     for (int source = 0; source < labels; ++source) {
       const double a = f[source];
       if (!(a > kNegligibleMass)) continue;
-      if (!planar) {
-        for (int l = std::max(0, source - flat_reach); l <= std::min(labels - 1, source + flat_reach); ++l)
-          out[l] += static_cast<float>(a * flat_weight[static_cast<std::size_t>(std::abs(l - source))]);
-        continue;
-      }
       const auto at = [&](std::size_t k) { return static_cast<double>(f[k * ul + static_cast<std::size_t>(source)]) / a; };
       const double ex = at(1), ey = at(2);
       const double vxx = at(3) - ex * ex, vxy = at(4) - ex * ey, vyy = at(5) - ey * ey;
@@ -272,9 +291,12 @@ float mean_field_update(std::span<const float> unary, std::span<const float> mes
       if (std::isfinite(energy[l]) && !messages.empty()) energy[l] -= static_cast<double>(weight) * messages[i * ul + l];
       least = std::min(least, energy[l]);
     }
+    // exp in float of the difference taken in double: the difference's rounding (a
+    // relative 6e-8) moves exp(-t) by at most 6e-8 t exp(-t) < 3e-8 absolute, below the
+    // float marginals' resolution near 1, and expf costs about half of exp.
     double total = 0.0;
     for (std::size_t l = 0; l < ul; ++l) {
-      energy[l] = std::isfinite(least) ? std::exp(-(energy[l] - least)) : 1.0;  // all excluded: uniform
+      energy[l] = std::isfinite(least) ? std::exp(static_cast<float>(least - energy[l])) : 1.0;  // all excluded: uniform
       total += energy[l];
     }
     float change = 0.0f;

@@ -224,23 +224,22 @@ void PermutohedralLattice::splat(std::span<const float> in, int channels, int fi
 void PermutohedralLattice::blur(int count, std::vector<float>& lattice, std::vector<float>& scratch) const {
   const auto ud1 = static_cast<std::size_t>(dims_ + 1), ucount = static_cast<std::size_t>(count);
   scratch.resize(lattice.size());
+  const std::vector<float> absent(ucount, 0.0f);  // a missing neighbour's values
   for (std::size_t j = 0; j < ud1; ++j) {
     parallel_for(0, static_cast<std::ptrdiff_t>(lattice_points_), [&](std::ptrdiff_t pm) {
       const auto m = static_cast<std::size_t>(pm);
       const std::int32_t up = neighbours_[(m * ud1 + j) * 2], down = neighbours_[(m * ud1 + j) * 2 + 1];
       const float* centre = lattice.data() + m * ucount;
+      const float* a = up >= 0 ? lattice.data() + static_cast<std::size_t>(up) * ucount : absent.data();
+      const float* b = down >= 0 ? lattice.data() + static_cast<std::size_t>(down) * ucount : absent.data();
       float* out = scratch.data() + m * ucount;
-      for (std::size_t c = 0; c < ucount; ++c) {
-        const float a = up >= 0 ? lattice[static_cast<std::size_t>(up) * ucount + c] : 0.0f;
-        const float b = down >= 0 ? lattice[static_cast<std::size_t>(down) * ucount + c] : 0.0f;
-        out[c] = 0.5f * centre[c] + 0.25f * (a + b);
-      }
+      for (std::size_t c = 0; c < ucount; ++c) out[c] = 0.5f * centre[c] + 0.25f * (a[c] + b[c]);
     });
     std::swap(lattice, scratch);
   }
 }
 
-void PermutohedralLattice::slice(const std::vector<float>& lattice, int channels, int first, int count,
+void PermutohedralLattice::slice(const std::vector<float>& lattice, int channels, int first, int count, bool normalise,
                                  std::span<float> out) const {
   const auto ud1 = static_cast<std::size_t>(dims_ + 1), uc = static_cast<std::size_t>(channels);
   const auto ucount = static_cast<std::size_t>(count);
@@ -253,6 +252,8 @@ void PermutohedralLattice::slice(const std::vector<float>& lattice, int channels
       const float* v = lattice.data() + static_cast<std::size_t>(vertices_[k * ud1 + r]) * ucount;
       for (std::size_t c = 0; c < ucount; ++c) o[c] += w * v[c];
     }
+    if (normalise)
+      for (std::size_t c = 0; c < ucount; ++c) o[c] /= normaliser_[k];
   });
 }
 
@@ -263,6 +264,11 @@ void PermutohedralLattice::filter(std::span<const float> in, int channels, std::
 
 void PermutohedralLattice::filter(std::span<const float> in, int channels, std::span<float> out,
                                   LatticeScratch& scratch) const {
+  filter_blocks(in, channels, out, scratch, false);
+}
+
+void PermutohedralLattice::filter_blocks(std::span<const float> in, int channels, std::span<float> out,
+                                         LatticeScratch& scratch, bool normalise) const {
   const std::size_t expected = points_ * static_cast<std::size_t>(std::max(channels, 0));
   if (channels < 1 || in.size() != expected || out.size() != expected)
     throw std::invalid_argument("permutohedral lattice: filter expects " + std::to_string(points_) + " points x " +
@@ -271,7 +277,7 @@ void PermutohedralLattice::filter(std::span<const float> in, int channels, std::
     const int count = std::min(kChannelBlock, channels - first);
     splat(in, channels, first, count, scratch.values);
     blur(count, scratch.values, scratch.blurred);
-    slice(scratch.values, channels, first, count, out);
+    slice(scratch.values, channels, first, count, normalise, out);
   }
 }
 
@@ -282,12 +288,7 @@ void PermutohedralLattice::filter_normalised(std::span<const float> in, int chan
 
 void PermutohedralLattice::filter_normalised(std::span<const float> in, int channels, std::span<float> out,
                                              LatticeScratch& scratch) const {
-  filter(in, channels, out, scratch);
-  const auto uc = static_cast<std::size_t>(channels);
-  parallel_for(0, static_cast<std::ptrdiff_t>(points_), [&](std::ptrdiff_t pk) {
-    const auto k = static_cast<std::size_t>(pk);
-    for (std::size_t c = 0; c < uc; ++c) out[k * uc + c] /= normaliser_[k];
-  });
+  filter_blocks(in, channels, out, scratch, true);
 }
 
 void gaussian_filter_brute_force(std::span<const float> features, int dims, std::span<const float> in, int channels,

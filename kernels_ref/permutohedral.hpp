@@ -73,7 +73,11 @@ class PermutohedralLattice {
   void build(std::span<const float> features);
   void splat(std::span<const float> in, int channels, int first, int count, std::vector<float>& lattice) const;
   void blur(int count, std::vector<float>& lattice, std::vector<float>& scratch) const;
-  void slice(const std::vector<float>& lattice, int channels, int first, int count, std::span<float> out) const;
+  // normalise: each point's values divided by normaliser() as they are sliced.
+  void slice(const std::vector<float>& lattice, int channels, int first, int count, bool normalise,
+             std::span<float> out) const;
+  void filter_blocks(std::span<const float> in, int channels, std::span<float> out, LatticeScratch& scratch,
+                     bool normalise) const;
 
   int dims_ = 0;
   std::size_t points_ = 0, lattice_points_ = 0;
