@@ -157,41 +157,35 @@ void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, st
   check_sizes(image, q, labels, slopes, messages);
   std::vector<float>& values = scratch.values;
   std::vector<float>& filtered = scratch.filtered;
-  if (label_columns > 0) {
-    check_label_grid(labels, label_columns, slopes);
+  if (label_columns > 0) check_label_grid(labels, label_columns, slopes);
+  if (slopes.empty()) {
+    // One value channel per label: the k̂-weighted masses a_i(l'), then the label
+    // compatibility per pixel, on the label grid or along the one label axis.
     filtered.resize(q.size());
-    filter(q, labels, filtered);  // one value channel per label: k̂-weighted masses a_i(l')
-    grid_messages(filtered, labels, label_columns, sigma_pln, messages);
+    filter(q, labels, filtered);
+    if (label_columns > 0)
+      grid_messages(filtered, labels, label_columns, sigma_pln, messages);
+    else
+      flat_messages(filtered, labels, static_cast<double>(sigma_pln) * sigma_pln, messages);
     return;
   }
   const std::size_t n = image.pixels();
   const auto ul = static_cast<std::size_t>(labels);
   const double s2_plane = static_cast<double>(sigma_pln) * sigma_pln;
-  const bool planar = !slopes.empty();
-  const int moments = planar ? kMoments : 1;
-  const auto um = static_cast<std::size_t>(moments);
+  constexpr auto um = static_cast<std::size_t>(kMoments);
 
-  // Per pixel, moment k of label l at [k * labels + l]; without planes only k = 0, which
-  // is q itself. The buffers are written whole (below and by the filter) on every call.
+  // Per pixel, moment k of label l at [k * labels + l]. The buffers are written whole
+  // (below and by the filter) on every call.
   filtered.resize(n * um * ul);
-  if (planar) {
-    values.resize(filtered.size());
-    parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
-      const auto i = static_cast<std::size_t>(pi);
-      const auto x = static_cast<float>(centred_x(image, i)), y = static_cast<float>(centred_y(image, i));
-      const float factor[kMoments] = {1.0f, x, y, x * x, x * y, y * y};
-      for (std::size_t k = 0; k < um; ++k)
-        for (std::size_t l = 0; l < ul; ++l) values[(i * um + k) * ul + l] = factor[k] * q[i * ul + l];
-    });
-    filter(values, moments * labels, filtered);
-  } else {
-    filter(q, labels, filtered);
-  }
-
-  if (!planar) {
-    flat_messages(filtered, labels, s2_plane, messages);
-    return;
-  }
+  values.resize(filtered.size());
+  parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
+    const auto i = static_cast<std::size_t>(pi);
+    const auto x = static_cast<float>(centred_x(image, i)), y = static_cast<float>(centred_y(image, i));
+    const float factor[kMoments] = {1.0f, x, y, x * x, x * y, y * y};
+    for (std::size_t k = 0; k < um; ++k)
+      for (std::size_t l = 0; l < ul; ++l) values[(i * um + k) * ul + l] = factor[k] * q[i * ul + l];
+  });
+  filter(values, kMoments * labels, filtered);
 
   parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
     const auto i = static_cast<std::size_t>(pi);
