@@ -151,17 +151,27 @@ TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   ASSERT_EQ(run(common + file("crf") + " --crf-iterations 2 --crf-sigma-loc 3", &log), 0) << log;
   EXPECT_NE(log.find("CRF (CPU reference): 2 mean-field iterations"), std::string::npos) << log;
   const cv::Mat disparity = io::read_pfm(file("crf/disparity_crf.pfm"));
-  ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));
-  for (int y = 0; y < kHeight; ++y)
-    for (int x = 0; x < kWidth; ++x) {
-      // Disparities beyond x leave the right image: never the answer.
-      const float d = disparity.at<float>(y, x);
-      ASSERT_TRUE(d >= 0.0f && d <= static_cast<float>(std::min(x, 5))) << x << "," << y << ": " << d;
-    }
+  const cv::Mat valid = io::read_image_unchanged(file("crf/valid.png"));
   const cv::Mat confidence = io::read_image_unchanged(file("crf/confidence.png"));
+  ASSERT_EQ(disparity.size(), cv::Size(kWidth, kHeight));
+  ASSERT_EQ(valid.size(), cv::Size(kWidth, kHeight));
   EXPECT_EQ(confidence.type(), CV_8UC1);
   EXPECT_EQ(confidence.size(), cv::Size(kWidth, kHeight));
-  EXPECT_EQ(confidence.at<std::uint8_t>(0, 0), 255);  // x = 0: only d = 0 is possible, entropy 0
+  int certain_at_edge = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      // A disparity beyond x leaves the right image: excluded where the pixel keeps its
+      // unary, open to a pixel without one (failed inverse matching).
+      const float d = disparity.at<float>(y, x);
+      const bool keeps_unary = valid.at<std::uint8_t>(y, x) != 0;
+      ASSERT_TRUE(d >= 0.0f && d <= (keeps_unary ? static_cast<float>(std::min(x, 5)) : 5.0f))
+          << x << "," << y << ": " << d << (keeps_unary ? "" : " (no unary)");
+      if (x == 0 && keeps_unary) {
+        EXPECT_EQ(confidence.at<std::uint8_t>(y, x), 255) << y;  // only d = 0 is possible, entropy 0
+        ++certain_at_edge;
+      }
+    }
+  EXPECT_GT(certain_at_edge, 0);
   EXPECT_EQ(io::read_image_unchanged(file("crf/preview_crf.png")).type(), CV_8UC3);
   // The Vulkan evaluation path runs the CRF on its device too, the right view's as well.
   std::string device_command = common + file("crf_vulkan") + " --crf --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc";

@@ -24,8 +24,9 @@ using testing::vulkan;
 
 // A stereo-like problem of any size: four colour regions (with noise), a slanted plane
 // over most of the label range on the left half and fronto-parallel layers on the right; a noisy
-// unary around the truth; 10 % of pixels without unary (failed inverse matching) and
-// labels that would leave the right image (l > x) excluded (+inf), as in stereo_unary.
+// unary around the truth; 10 % of pixels without unary on any label (failed inverse
+// matching) and, on the others, labels that would leave the right image (l > x) excluded
+// (+inf), as in stereo_unary.
 struct Scene {
   int width = 0, height = 0, labels = 0;
   std::vector<float> colour, unary;
@@ -48,7 +49,7 @@ Scene make_scene(int width, int height, int labels, std::uint64_t seed) {
       const bool valid = unit() > 0.1f;
       for (int l = 0; l < labels; ++l) {
         const float cost = 0.6f * std::min(std::abs(static_cast<float>(l) - d), 3.0f) + 1.6f * unit() - 0.8f;
-        s.unary.push_back(l > x ? INFINITY : valid ? 2.0f * cost : 0.0f);
+        s.unary.push_back(!valid ? 0.0f : l > x ? INFINITY : 2.0f * cost);
       }
     }
   return s;

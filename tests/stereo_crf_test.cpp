@@ -19,12 +19,14 @@
 namespace matchboost {
 namespace {
 
-TEST(CrfUnary, DoublesTheCostExcludesOffImageCandidatesAndZeroesMaskedPixels) {
-  const std::vector<float> cost = {1.0f, NAN, 3.0f, 0.5f, INFINITY, -1.0f};  // 3 pixels x 2 labels
+TEST(CrfUnary, DoublesTheCostExcludesOffImageCandidatesAndZeroesEveryCandidateOfMaskedPixels) {
+  const std::vector<float> cost = {1.0f, NAN, 3.0f, NAN, INFINITY, -1.0f};  // 3 pixels x 2 labels
   const std::vector<float> every = unary_from_cost(cost, 2);
-  const std::vector<float> expected_every = {2.0f, INFINITY, 6.0f, 1.0f, INFINITY, -2.0f};
+  const std::vector<float> expected_every = {2.0f, INFINITY, 6.0f, INFINITY, INFINITY, -2.0f};
   EXPECT_EQ(every, expected_every);
 
+  // The masked pixel's off-image candidate is no longer excluded: without its unary the
+  // pixel may take a disparity whose match lies outside the right image.
   const cv::Mat keep = (cv::Mat_<std::uint8_t>(1, 3) << 1, 0, 255);
   const std::vector<float> masked = unary_from_cost(cost, 2, keep);
   const std::vector<float> expected_masked = {2.0f, INFINITY, 0.0f, 0.0f, INFINITY, -2.0f};

@@ -23,7 +23,7 @@ std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labe
     const bool use = keep.empty() || keep.data[p] != 0;
     for (std::size_t k = 0; k < labels; ++k, ++at) {
       const float c = cost[at];
-      unary[at] = !std::isfinite(c) ? INFINITY : use ? kUnaryPerCost * c : 0.0f;
+      unary[at] = !use ? 0.0f : std::isfinite(c) ? kUnaryPerCost * c : INFINITY;
     }
   }
   return unary;

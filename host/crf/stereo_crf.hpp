@@ -21,14 +21,18 @@ inline constexpr float kUnaryPerCost = 2.0f;
 
 // Unary energies from a cost volume (pixels x labels, label fastest): kUnaryPerCost x
 // cost, and +inf where the cost is not finite (a candidate off the second image). With a
-// mask `keep` (CV_8UC1, continuous, one entry per pixel), every finite candidate of a
-// pixel where it is 0 gets 0 instead: that pixel contributes no unary.
+// mask `keep` (CV_8UC1, continuous, one entry per pixel), every candidate of a pixel
+// where it is 0, finite or not, gets 0 instead: that pixel contributes no unary.
 std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labels, const cv::Mat& keep = {});
 
 // Unary energies, pixels x disparities: kUnaryPerCost x cost where the pixel passes
-// inverse matching (valid != 0); 0 for every candidate of a pixel that fails it (the
-// paper: its classifier responses are ignored). Candidates outside the right image (NaN
-// cost) are excluded (+inf) either way. valid: CV_8UC1 of the volume's size.
+// inverse matching (valid != 0), candidates outside the right image (NaN cost) excluded
+// (+inf); 0 for every candidate of a pixel that fails it (the paper: its classifier
+// responses are ignored), those outside the right image included. A pixel near the left
+// edge whose match has left the right view fails inverse matching, and its true
+// disparity is one of those candidates: without the exclusion the CRF can give it the
+// disparity of the surface around it (on Aloe, bad-2 19.3 -> 15.9 %, assets/README.md).
+// valid: CV_8UC1 of the volume's size.
 std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid);
 
 // B, G, R of a CV_8UC3 image as floats, pixels x 3: the CRF's appearance feature.
