@@ -100,13 +100,18 @@ std::string write_flow(const std::string& out, const MatchSpec& spec, const Outp
                        const vk::Context* device, const cv::Mat& first, std::span<const float> cost) {
   const auto scale = static_cast<float>(std::max(spec.flow_range, 1));
   const cv::Mat flow = flow_winner_take_all(cost, first.cols, first.rows, spec.candidates);
+  const cv::Mat valid = flow_inverse_match_valid(cost, first.cols, first.rows, spec.candidates);
   io::write_flo(out + "/flow.flo", flow);
+  io::write_png(out + "/valid.png", valid);
   io::write_png(out + "/preview.png", io::colourise_flow(flow, scale));
-  if (!settings.crf) return "winner-take-all flow written";
-  const FlowCrfResult regularised = regularise_flow(cost, first, spec.candidates, *settings.crf, device);
+  char text[96];
+  std::snprintf(text, sizeof text, "winner-take-all flow written, %.1f%% of pixels pass inverse matching",
+                100.0 * cv::countNonZero(valid) / static_cast<double>(valid.total()));
+  if (!settings.crf) return text;
+  const FlowCrfResult regularised = regularise_flow(cost, first, spec.candidates, valid, *settings.crf, device);
   io::write_flo(out + "/flow_crf.flo", regularised.flow);
   io::write_png(out + "/preview_crf.png", io::colourise_flow(regularised.flow, scale));
-  return "winner-take-all flow written" + crf_summary(regularised.mean_field, device);
+  return text + crf_summary(regularised.mean_field, device);
 }
 
 std::string write_change(const std::string& out, int width, int height, std::span<const float> cost) {

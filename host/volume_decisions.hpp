@@ -16,6 +16,15 @@ namespace matchboost {
 cv::Mat flow_winner_take_all(std::span<const float> cost, int width, int height,
                              std::span<const CandidateOffset> candidates);
 
+// Inverse matching for flow without a second volume, as stereo's inverse_match_valid: the
+// second frame's best match for its pixel x2 is the candidate c of least finite cost over
+// (x2 - c, c) of the same volume (ties: the earlier candidate). A first-frame pixel is
+// valid when its winner c lands on a pixel x2 = x1 + c of the second frame whose best
+// match is within `tolerance` grid steps of c in each component. `candidates`: a
+// flow_candidates grid (std::invalid_argument otherwise). CV_8UC1, 255 valid, 0 invalid.
+cv::Mat flow_inverse_match_valid(std::span<const float> cost, int width, int height,
+                                 std::span<const CandidateOffset> candidates, int tolerance = 1);
+
 // Change probability from a one-candidate volume (cost = -H): boosting's response
 // approximates half the log-odds of a match (Friedman et al. 2000), so
 // P(change) = 1 / (1 + exp(2 H)). CV_32FC1 in [0, 1].

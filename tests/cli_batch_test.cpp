@@ -213,7 +213,7 @@ TEST_F(BatchCommand, TwoDeviceWorkersWriteWhatOneWrites) {
   const std::string json_log = read_text(file("two/batch-logs/shard-0-of-1.jsonl"));
   EXPECT_NE(json_log.find("\"worker\":1"), std::string::npos) << json_log;
   EXPECT_TRUE(output_files(file("one")) == output_files(file("two")));
-  EXPECT_EQ(output_files(file("two")).size(), 3u * 5u);  // four outputs and done.json per pair
+  EXPECT_EQ(output_files(file("two")).size(), 3u * 6u);  // five outputs and done.json per pair
 }
 
 // --dataset: the pairs of a Middlebury-2006-style folder (ThirdSize/<scene>/view1.png,

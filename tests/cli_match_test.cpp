@@ -112,6 +112,10 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   const cv::Mat flow = io::read_flo(file("flow/flow.flo"));
   EXPECT_EQ(flow.size(), cv::Size(kWidth, kHeight));
   EXPECT_FALSE(fs::exists(file("flow/flow_crf.flo")));
+  const cv::Mat valid = io::read_image_unchanged(file("flow/valid.png"));
+  EXPECT_EQ(valid.type(), CV_8UC1);
+  EXPECT_EQ(valid.size(), cv::Size(kWidth, kHeight));
+  EXPECT_NE(log.find("of pixels pass inverse matching"), std::string::npos) << log;
   // Regularised over the 5 x 5 candidate vectors: every vector lies within their range
   // (the winner refined by at most half a step, and only between two neighbours).
   ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +

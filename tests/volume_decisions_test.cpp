@@ -1,5 +1,6 @@
 // Flow's winner-take-all (host/volume_decisions.hpp): the least-cost candidate, refined
-// along each axis of flow_candidates' grid by a parabola (host/sub_pixel.hpp).
+// along each axis of flow_candidates' grid by a parabola (host/sub_pixel.hpp); flow's
+// inverse matching from the same volume.
 #include "host/matcher.hpp"
 #include "host/sub_pixel.hpp"
 #include "host/volume_decisions.hpp"
@@ -7,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 namespace matchboost {
@@ -64,6 +68,55 @@ TEST(FlowWinnerTakeAll, LeavesWhatItCannotRefineOnTheCandidate) {
   const std::vector<CandidateOffset> line{{-1, 0}, {0, 0}, {2, 0}};
   const cv::Mat plain = flow_winner_take_all(std::vector<float>{1.0f, 0.2f, 0.9f}, 1, 1, line);
   EXPECT_EQ(plain.at<cv::Vec2f>(0, 0), cv::Vec2f(0.0f, 0.0f));
+}
+
+// An 8 x 5 volume over the 3 x 3 grid of flow_candidates(1, 1) whose every pixel moves by
+// (1, 0): cost |dx - 1| + |dy|, NaN where x1 + c leaves the frame. Two pixels are made to
+// prefer other vectors, at a cost (0.5) above the true matches' 0 so that the second
+// frame's winners stay (1, 0): A at (3, 2) prefers (-1, -1), two columns off, and B at
+// (5, 1) prefers (1, 1), one row off.
+struct ShiftedVolume {
+  static constexpr int kWidth = 8, kHeight = 5;
+  std::vector<CandidateOffset> candidates = flow_candidates(1, 1);
+  std::vector<float> cost;
+  ShiftedVolume() {
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x)
+        for (const CandidateOffset& c : candidates) {
+          const bool inside = x + c.dx >= 0 && x + c.dx < kWidth && y + c.dy >= 0 && y + c.dy < kHeight;
+          float value = static_cast<float>(std::abs(c.dx - 1) + std::abs(c.dy));
+          if ((x == 3 && y == 2) || (x == 5 && y == 1)) {
+            const CandidateOffset preferred = x == 3 ? CandidateOffset{-1, -1} : CandidateOffset{1, 1};
+            value = c.dx == preferred.dx && c.dy == preferred.dy ? 0.5f : 3.0f;
+          }
+          cost.push_back(inside ? value : std::numeric_limits<float>::quiet_NaN());
+        }
+  }
+};
+
+TEST(FlowInverseMatch, PassesConsistentPixelsWithinTheToleranceInGridSteps) {
+  const ShiftedVolume v;
+  const cv::Mat loose = flow_inverse_match_valid(v.cost, v.kWidth, v.kHeight, v.candidates, 1);
+  const cv::Mat strict = flow_inverse_match_valid(v.cost, v.kWidth, v.kHeight, v.candidates, 0);
+  ASSERT_EQ(loose.type(), CV_8UC1);
+  ASSERT_EQ(loose.size(), cv::Size(v.kWidth, v.kHeight));
+  for (int y = 0; y < v.kHeight; ++y)
+    for (int x = 0; x < v.kWidth; ++x) {
+      const bool a = x == 3 && y == 2, b = x == 5 && y == 1;
+      // The last column cannot move by (1, 0); its winner (0, 0) is one step from the
+      // second frame's (1, 0) there.
+      const bool off_by_a_step = b || x == v.kWidth - 1;
+      EXPECT_EQ(loose.at<std::uint8_t>(y, x), a ? 0 : 255) << x << "," << y;
+      EXPECT_EQ(strict.at<std::uint8_t>(y, x), a || off_by_a_step ? 0 : 255) << x << "," << y;
+    }
+}
+
+TEST(FlowInverseMatch, RejectsAVolumeOfAnotherSizeAndCandidatesThatAreNoGrid) {
+  const ShiftedVolume v;
+  EXPECT_THROW(flow_inverse_match_valid(v.cost, v.kWidth - 1, v.kHeight, v.candidates), std::invalid_argument);
+  std::vector<CandidateOffset> swapped = v.candidates;
+  std::swap(swapped[0], swapped[1]);
+  EXPECT_THROW(flow_inverse_match_valid(v.cost, v.kWidth, v.kHeight, swapped), std::invalid_argument);
 }
 
 TEST(ParabolaVertexOffset, IsTheVertexWithinHalfAStepOrNothing) {

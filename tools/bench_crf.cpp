@@ -4,6 +4,7 @@
 #include "host/crf/stereo_crf.hpp"
 #include "host/disparity.hpp"
 #include "host/matcher.hpp"
+#include "host/volume_decisions.hpp"
 #include "tools/bench_stages.hpp"
 
 #include <cmath>
@@ -70,8 +71,9 @@ std::vector<BenchRow> bench_flow_crf(const vk::Context& context, const cv::Mat& 
   check_candidates_fit(candidates, first.cols, first.rows);
   const std::vector<float> cost = absolute_difference_volume(first, second, candidates);
   const CrfParams params = timed_params(options, false);
-  const MeanFieldResult reference = regularise_flow(cost, first, candidates, params).mean_field;
-  const MeanFieldResult device = regularise_flow(cost, first, candidates, params, &context).mean_field;
+  const cv::Mat valid = flow_inverse_match_valid(cost, first.cols, first.rows, candidates);
+  const MeanFieldResult reference = regularise_flow(cost, first, candidates, valid, params).mean_field;
+  const MeanFieldResult device = regularise_flow(cost, first, candidates, valid, params, &context).mean_field;
   const auto labels = static_cast<int>(candidates.size());
   const std::string variant = std::to_string(labels) + " labels flow grid";
   const MarginalAgreement agreement = compare_marginals(reference.q, device.q, labels, kTieGap, kPixelBound);

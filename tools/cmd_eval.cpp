@@ -166,7 +166,8 @@ class Evaluation {
     table_.add(pair.name, "model", flow_row(model, pair), unary_ms);
     if (s_.crf) {
       const auto crf_start = Clock::now();
-      const FlowCrfResult r = regularise_flow(cost, pair.first, candidates, *s_.crf, matcher_.context());
+      const cv::Mat valid = flow_inverse_match_valid(cost, pair.first.cols, pair.first.rows, candidates);
+      const FlowCrfResult r = regularise_flow(cost, pair.first, candidates, valid, *s_.crf, matcher_.context());
       table_.add(pair.name, "model_crf", flow_row(r.flow, pair), unary_ms + elapsed_ms(crf_start));
     }
     if (!s_.baselines) return;

@@ -12,8 +12,8 @@
 namespace matchboost {
 
 FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_bgr,
-                              std::span<const CandidateOffset> candidates, const CrfParams& params,
-                              const vk::Context* device) {
+                              std::span<const CandidateOffset> candidates, const cv::Mat& valid,
+                              const CrfParams& params, const vk::Context* device) {
   if (params.planarity) throw std::invalid_argument("flow CRF: local planes are for disparities (planarity off)");
   const int labels = static_cast<int>(candidates.size());
   if (cost.size() != first_bgr.total() * candidates.size())
@@ -24,7 +24,9 @@ FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_
   if (grid.label_columns == 0)
     throw std::invalid_argument("flow CRF: the candidates are not a square grid of evenly spaced vectors, x fastest");
   const std::vector<float> colour = crf_colour(first_bgr);
-  const std::vector<float> unary = unary_from_cost(cost, candidates.size());  // every pixel keeps its unary
+  if (valid.type() != CV_8UC1 || valid.size() != first_bgr.size())
+    throw std::invalid_argument("flow CRF: the validity mask is not CV_8UC1 of the frame's size");
+  const std::vector<float> unary = unary_from_cost(cost, candidates.size(), valid.isContinuous() ? valid : valid.clone());
   const CrfImage image{first_bgr.cols, first_bgr.rows, colour};
   FlowCrfResult result;
   result.mean_field = device ? DeviceMeanField(*device, image, labels, grid).run(unary)

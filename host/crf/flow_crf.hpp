@@ -2,8 +2,9 @@
 // The fully connected CRF over an optical-flow cost volume: the labels are the flow
 // candidates, a square grid of vectors (host/matcher.hpp flow_candidates), with the
 // Gaussian compatibility of their distance on that grid (CrfParams::label_columns) and
-// no local planes; the kernels on the first frame's colours. Every pixel keeps its unary
-// (flow has no inverse-matching check).
+// no local planes; the kernels on the first frame's colours. As for stereo, a pixel that
+// fails inverse matching (host/volume_decisions.hpp flow_inverse_match_valid) contributes
+// no unary, on any candidate.
 
 #include "host/crf/stereo_crf.hpp"
 #include "host/vk/context.hpp"
@@ -22,11 +23,12 @@ struct FlowCrfResult {
 };
 
 // `cost`: pixels x candidates (cost = -H, NaN outside the second frame), `candidates`
-// from flow_candidates (steps x steps, x fastest). σ_pln is in grid steps. On `device`,
-// or the CPU reference when it is null. std::invalid_argument for sizes that disagree,
-// candidates that are no square grid, or planarity on.
+// from flow_candidates (steps x steps, x fastest), `valid`: CV_8UC1 of the frame's size,
+// 0 where the pixel keeps no unary. σ_pln is in grid steps. On `device`, or the CPU
+// reference when it is null. std::invalid_argument for sizes that disagree, candidates
+// that are no square grid, or planarity on.
 FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_bgr,
-                              std::span<const CandidateOffset> candidates, const CrfParams& params,
-                              const vk::Context* device = nullptr);
+                              std::span<const CandidateOffset> candidates, const cv::Mat& valid,
+                              const CrfParams& params, const vk::Context* device = nullptr);
 
 }  // namespace matchboost
