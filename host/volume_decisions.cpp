@@ -63,19 +63,21 @@ cv::Mat flow_inverse_match_valid(std::span<const float> cost, int width, int hei
   require_volume(cost, width, height, n, "flow inverse matching");
   const auto side = static_cast<std::size_t>(flow_grid_side(candidates));
   if (side == 0) throw std::invalid_argument("flow inverse matching: the candidates are not a flow_candidates grid");
-  const auto pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  const auto pixel = [width](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+  };
   // The second frame's winners, one row of x2 per task: candidates in order, strict <, so
   // ties keep the earlier candidate as in least_cost_candidate.
-  std::vector<std::int32_t> second_best(pixels, -1);
+  std::vector<std::int32_t> second_best(pixel(0, height), -1);
   parallel_for(0, height, [&](std::ptrdiff_t row) {
     const int y2 = static_cast<int>(row);
     std::vector<float> best_cost(static_cast<std::size_t>(width), 0.0f);
-    std::int32_t* best = second_best.data() + static_cast<std::size_t>(y2) * static_cast<std::size_t>(width);
+    std::int32_t* best = second_best.data() + pixel(0, y2);
     for (std::size_t k = 0; k < n; ++k) {
       const int y1 = y2 - candidates[k].dy;
       if (y1 < 0 || y1 >= height) continue;
       for (int x2 = std::max(0, candidates[k].dx), x1 = x2 - candidates[k].dx; x2 < width && x1 < width; ++x2, ++x1) {
-        const float c = cost[(static_cast<std::size_t>(y1) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x1)) * n + k];
+        const float c = cost[pixel(x1, y1) * n + k];
         const auto x = static_cast<std::size_t>(x2);
         if (std::isfinite(c) && (best[x] < 0 || c < best_cost[x])) {
           best[x] = static_cast<std::int32_t>(k);
@@ -88,12 +90,11 @@ cv::Mat flow_inverse_match_valid(std::span<const float> cost, int width, int hei
   parallel_for(0, height, [&](std::ptrdiff_t row) {
     const int y = static_cast<int>(row);
     for (int x = 0; x < width; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
-      const std::size_t k = least_cost_candidate(cost.data() + i * n, n);
+      const std::size_t k = least_cost_candidate(cost.data() + pixel(x, y) * n, n);
       if (k == n) continue;
       const int x2 = x + candidates[k].dx, y2 = y + candidates[k].dy;
       if (x2 < 0 || x2 >= width || y2 < 0 || y2 >= height) continue;
-      const std::int32_t back = second_best[static_cast<std::size_t>(y2) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x2)];
+      const std::int32_t back = second_best[pixel(x2, y2)];
       if (back < 0) continue;
       const auto b = static_cast<std::size_t>(back);
       const auto column_gap = std::abs(static_cast<long>(b % side) - static_cast<long>(k % side));
