@@ -41,6 +41,32 @@ TEST(CrfUnary, DoublesTheCostExcludesOffImageCandidatesAndZeroesEveryCandidateOf
   EXPECT_EQ(stereo_unary(volume, padded(cv::Rect(1, 0, 3, 1))), expected_masked);
 }
 
+// A fronto-parallel scene at disparity 6 in one colour: the pixels left of x = 5 see their
+// match outside the right image, fail inverse matching and, without unary, take the
+// disparity 6 of the surface around them, a candidate their own costs excluded.
+TEST(StereoCrf, PixelsWhoseMatchLeftTheRightViewTakeTheirSurfacesDisparity) {
+  constexpr int kWidth = 24, kHeight = 8, kLabels = 8, kTrue = 6;
+  std::vector<float> cost;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x)
+      for (int d = 0; d < kLabels; ++d) cost.push_back(x - d < 0 ? NAN : 0.5f * static_cast<float>(std::abs(d - kTrue)) - 1.0f);
+  const StereoVolume volume{kWidth, kHeight, kLabels, 0, cost};
+  const cv::Mat valid = inverse_match_valid(volume);
+  const cv::Mat left(kHeight, kWidth, CV_8UC3, cv::Scalar(90, 140, 200));
+  CrfParams params;
+  params.planarity = false;
+  const cv::Mat disparity = regularise_stereo(volume, left, valid, params).disparity;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      if (x < kTrue - 1) {
+        EXPECT_EQ(valid.at<std::uint8_t>(y, x), 0) << x;  // its winner x lands on a right pixel whose winner is 6
+        EXPECT_NEAR(disparity.at<float>(y, x), kTrue, 0.5f) << x << "," << y;
+      } else if (x >= kTrue) {
+        EXPECT_NEAR(disparity.at<float>(y, x), kTrue, 0.5f) << x << "," << y;
+      }
+    }
+}
+
 constexpr const char* kTsukuba = "/work/shared/data/stereo/eval/middlebury_v2/tsukuba";
 
 // At half resolution (truth = value / 32): the fraction of non-occluded ground-truth
