@@ -88,8 +88,10 @@ int run_flow(std::span<char* const> args) {
   cli::ArgParser parser("flow",
                         "Optical flow: the cost of every pixel x of the first frame against x + (fx, fy) of the\n"
                         "second, for fx, fy in [-range, range] in steps of the stride, then the winner-take-all\n"
-                        "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury) and preview.png;\n"
-                        "with --crf, regularised over the candidate vectors, also flow_crf.flo and preview_crf.png.");
+                        "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury), valid.png (255\n"
+                        "where the second frame's best match agrees within one step) and preview.png; with --crf,\n"
+                        "regularised over the candidate vectors (no unary where valid.png is 0), also flow_crf.flo\n"
+                        "and preview_crf.png.");
   add_pair_options(parser);
   add_flow_range_options(parser);
   add_crf_options(parser, false, "flow_crf.flo, preview_crf.png; --crf-sigma-pln in flow steps");
