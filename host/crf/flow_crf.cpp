@@ -26,7 +26,7 @@ FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_
   const std::vector<float> colour = crf_colour(first_bgr);
   if (valid.type() != CV_8UC1 || valid.size() != first_bgr.size())
     throw std::invalid_argument("flow CRF: the validity mask is not CV_8UC1 of the frame's size");
-  const std::vector<float> unary = unary_from_cost(cost, candidates.size(), valid.isContinuous() ? valid : valid.clone());
+  const std::vector<float> unary = unary_from_cost(cost, candidates.size(), valid);
   const CrfImage image{first_bgr.cols, first_bgr.rows, colour};
   FlowCrfResult result;
   result.mean_field = device ? DeviceMeanField(*device, image, labels, grid).run(unary)

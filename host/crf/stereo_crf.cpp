@@ -16,11 +16,12 @@ std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labe
   if (labels == 0 || cost.size() % labels != 0)
     throw std::invalid_argument("CRF unary: the cost volume is not pixels x " + std::to_string(labels) + " labels");
   const std::size_t pixels = cost.size() / labels;
-  if (!keep.empty() && (keep.type() != CV_8UC1 || !keep.isContinuous() || keep.total() != pixels))
+  if (!keep.empty() && (keep.type() != CV_8UC1 || keep.total() != pixels))
     throw std::invalid_argument("CRF unary: the validity mask is not CV_8UC1 with one entry per pixel");
+  const cv::Mat mask = keep.isContinuous() ? keep : keep.clone();  // a view into a larger image too
   std::vector<float> unary(cost.size());
   for (std::size_t p = 0, at = 0; p < pixels; ++p) {
-    const bool use = keep.empty() || keep.data[p] != 0;
+    const bool use = mask.empty() || mask.data[p] != 0;
     for (std::size_t k = 0; k < labels; ++k, ++at) {
       const float c = cost[at];
       unary[at] = !use ? 0.0f : std::isfinite(c) ? kUnaryPerCost * c : INFINITY;
@@ -32,8 +33,7 @@ std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labe
 std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid) {
   if (valid.type() != CV_8UC1 || valid.cols != volume.width || valid.rows != volume.height)
     throw std::invalid_argument("stereo CRF: the validity mask is not CV_8UC1 of the volume's size");
-  return unary_from_cost(volume.cost, static_cast<std::size_t>(volume.disparities),
-                         valid.isContinuous() ? valid : valid.clone());
+  return unary_from_cost(volume.cost, static_cast<std::size_t>(volume.disparities), valid);
 }
 
 std::vector<float> crf_colour(const cv::Mat& bgr) {

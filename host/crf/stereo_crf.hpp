@@ -21,8 +21,9 @@ inline constexpr float kUnaryPerCost = 2.0f;
 
 // Unary energies from a cost volume (pixels x labels, label fastest): kUnaryPerCost x
 // cost, and +inf where the cost is not finite (a candidate off the second image). With a
-// mask `keep` (CV_8UC1, continuous, one entry per pixel), every candidate of a pixel
-// where it is 0, finite or not, gets 0 instead: that pixel contributes no unary.
+// mask `keep` (CV_8UC1, one entry per pixel; a view into a larger image will do), every
+// candidate of a pixel where it is 0, finite or not, gets 0 instead: that pixel
+// contributes no unary.
 std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labels, const cv::Mat& keep = {});
 
 // Unary energies, pixels x disparities: kUnaryPerCost x cost where the pixel passes
