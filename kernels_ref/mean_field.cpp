@@ -2,6 +2,7 @@
 
 #include "host/codebook/splitmix64.hpp"
 #include "host/parallel.hpp"
+#include "kernels_ref/exp_nonpositive.hpp"
 #include "kernels_ref/local_planes.hpp"
 #include "crf_messages.inc"
 
@@ -114,6 +115,35 @@ void flat_messages(std::span<const float> mass, int labels, double s2_plane, std
       for (std::size_t l = 0; l < ul; ++l) m[l] += w[k] * (below[l] + above[l]);
     }
   });
+}
+
+// Reductions over a pixel's labels in kLanes interleaved partial results, combined in a
+// fixed order: the same bits on every run and platform, and loops the compiler turns
+// into SIMD code (a single running sum or minimum is a serial dependency chain, which
+// it may not reorder without -ffast-math).
+constexpr std::size_t kLanes = 8;
+
+template <typename Combine>
+float lane_reduce(std::span<const float> values, float identity, Combine combine) {
+  float lane[kLanes];
+  std::fill_n(lane, kLanes, identity);
+  std::size_t l = 0;
+  for (; l + kLanes <= values.size(); l += kLanes)
+    for (std::size_t k = 0; k < kLanes; ++k) lane[k] = combine(lane[k], values[l + k]);
+  for (std::size_t k = 0; l + k < values.size(); ++k) lane[k] = combine(lane[k], values[l + k]);
+  for (std::size_t width = kLanes / 2; width > 0; width /= 2)
+    for (std::size_t k = 0; k < width; ++k) lane[k] = combine(lane[k], lane[k + width]);
+  return lane[0];
+}
+
+float lane_sum(std::span<const float> values) {
+  return lane_reduce(values, 0.0f, [](float a, float b) { return a + b; });
+}
+float lane_min(std::span<const float> values) {
+  return lane_reduce(values, INFINITY, [](float a, float b) { return b < a ? b : a; });
+}
+float lane_max(std::span<const float> values) {
+  return lane_reduce(values, 0.0f, [](float a, float b) { return b > a ? b : a; });
 }
 
 }  // namespace
@@ -277,29 +307,30 @@ float mean_field_update(std::span<const float> unary, std::span<const float> mes
   std::vector<float> row_change(n, 0.0f);
   parallel_for(0, static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t pi) {
     const auto i = static_cast<std::size_t>(pi);
-    thread_local std::vector<double> energy;  // per worker, not per pixel
+    thread_local std::vector<float> energy;  // per worker, not per pixel
     energy.resize(ul);
-    double least = INFINITY;
-    for (std::size_t l = 0; l < ul; ++l) {
-      energy[l] = unary[i * ul + l];
-      if (std::isfinite(energy[l]) && !messages.empty()) energy[l] -= static_cast<double>(weight) * messages[i * ul + l];
-      least = std::min(least, energy[l]);
+    float* e = energy.data();
+    const float* u = unary.data() + i * ul;
+    float* qi = q.data() + i * ul;
+    // In float, as the shader: an energy's rounding moves its marginal by a relative
+    // 6e-8 x |energy| (MeanFieldUpdate.FloatSoftmaxMatchesOneInDouble bounds it), and
+    // the loops below compile to SIMD code. A +inf unary stays +inf (the messages are
+    // finite).
+    if (messages.empty())
+      std::copy_n(u, ul, e);
+    else
+      for (std::size_t l = 0; l < ul; ++l) e[l] = u[l] - weight * messages[i * ul + l];
+    const float least = lane_min(energy);
+    if (!std::isfinite(least)) {  // every label excluded: uniform
+      std::fill_n(e, ul, 1.0f / static_cast<float>(labels));
+    } else {
+      for (std::size_t l = 0; l < ul; ++l) e[l] = exp_nonpositive(least - e[l]);  // +inf energy: 0
+      const float total = lane_sum(energy);
+      for (std::size_t l = 0; l < ul; ++l) e[l] /= total;
     }
-    // exp in float of the difference taken in double: the difference's rounding (a
-    // relative 6e-8) moves exp(-t) by at most 6e-8 t exp(-t) < 3e-8 absolute, below the
-    // float marginals' resolution near 1, and expf costs about half of exp.
-    double total = 0.0;
-    for (std::size_t l = 0; l < ul; ++l) {
-      energy[l] = std::isfinite(least) ? std::exp(static_cast<float>(least - energy[l])) : 1.0;  // all excluded: uniform
-      total += energy[l];
-    }
-    float change = 0.0f;
-    for (std::size_t l = 0; l < ul; ++l) {
-      const auto updated = static_cast<float>(energy[l] / total);
-      change = std::max(change, std::abs(updated - q[i * ul + l]));
-      q[i * ul + l] = updated;
-    }
-    row_change[i] = change;
+    for (std::size_t l = 0; l < ul; ++l) std::swap(qi[l], e[l]);  // e: the previous marginals
+    for (std::size_t l = 0; l < ul; ++l) e[l] = std::abs(qi[l] - e[l]);
+    row_change[i] = lane_max(energy);
   });
   return n == 0 ? 0.0f : *std::max_element(row_change.begin(), row_change.end());
 }

@@ -1,6 +1,6 @@
 #version 450
 // Mean-field update of the stereo CRF: Q_i(l) = softmax_l(-U_i(l) + w M_i(l)), in float
-// (the reference kernels_ref/mean_field.cpp, mean_field_update, in double). Labels of
+// as the reference (kernels_ref/mean_field.cpp, mean_field_update). Labels of
 // +inf unary get 0; a pixel with every label excluded gets the uniform distribution.
 // Per pixel it also writes the largest change of its marginals (for the convergence
 // test) and the label of largest marginal (ties: the smaller label), which the host's
