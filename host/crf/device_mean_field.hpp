@@ -13,7 +13,8 @@
 // iteration's messages. Stats says what that round trip costs.
 //
 // Results: the filter is the reference's arithmetic (bit-identical on lavapipe); the
-// messages and the softmax are evaluated in float where the reference uses double, so
+// planar messages are evaluated in float where the reference uses double, and the
+// softmax in float as the reference's but with the device's exp and summation order, so
 // the marginals agree within float rounding carried through the iterations, and the
 // argmax agrees except at near-ties (tests/device_crf_test.cpp states the tolerance).
 // The same device run twice gives the same bits.
