@@ -354,8 +354,14 @@ PlaneFitParams plane_fit_params(const CrfParams& params, int iteration) {
   return planes;
 }
 
+PlaneFit ransac_plane_fit(const CrfImage& image, const CrfParams& params) {
+  return [image, params](int iteration, std::span<const int> argmax) {
+    return fit_local_planes(image.width, image.height, image.colour, argmax, plane_fit_params(params, iteration));
+  };
+}
+
 MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, int labels, const CrfParams& params,
-                           MessagePassing passing) {
+                           MessagePassing passing, const PlaneFit& planes) {
   const std::size_t n = image.pixels();
   if (labels < 1 || unary.size() != n * static_cast<std::size_t>(labels) || image.colour.size() != 3 * n)
     throw std::invalid_argument("mean field: the unary is not " + std::to_string(image.width) + " x " +
@@ -376,11 +382,11 @@ MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, 
   mean_field_update(unary, {}, 0.0f, labels, result.q);
   std::vector<float> messages(unary.size()), slopes;
   MessageScratch scratch;
+  const PlaneFit fit_planes = planes ? planes : ransac_plane_fit(image, params);
   for (int it = 0; it < params.iterations; ++it) {
     const auto start = std::chrono::steady_clock::now();
     if (params.planarity) {
-      slopes = fit_local_planes(image.width, image.height, image.colour, argmax_labels(result.q, labels),
-                                plane_fit_params(params, it));
+      slopes = fit_planes(it, argmax_labels(result.q, labels));  // its size is checked with the messages'
     }
     if (passing == MessagePassing::lattice)
       filtered_messages(filter, image, result.q, labels, slopes, params.sigma_pln, messages, params.label_columns, scratch);

@@ -112,9 +112,20 @@ struct MeanFieldResult {
 // sizes, and a seed derived from params.seed and the iteration.
 PlaneFitParams plane_fit_params(const CrfParams& params, int iteration);
 
+// The local planes of iteration `iteration` (0-based) from the argmax labels of the
+// current marginals: pixels x 2 slopes (x, y; labels per pixel).
+using PlaneFit = std::function<std::vector<float>(int iteration, std::span<const int> argmax)>;
+// The CRF's own: RANSAC (fit_local_planes) with plane_fit_params(params, iteration).
+// Keeps a view of image.colour.
+PlaneFit ransac_plane_fit(const CrfImage& image, const CrfParams& params);
+
 // Mean field from Q = softmax(-U): each iteration fits the local planes on the argmax of
-// the current marginals (when params.planarity), passes messages, and updates.
+// the current marginals (when params.planarity; by `planes`, empty: ransac_plane_fit),
+// passes messages, and updates. Another fit serves to run in lockstep with another
+// implementation: given the planes its run fitted, both runs see the same planes, so
+// their marginals differ by rounding alone and not by the near-ties that RANSAC on the
+// argmax turns into other planes (tools/bench_crf.cpp, tests/device_crf_test.cpp).
 MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, int labels, const CrfParams& params,
-                           MessagePassing passing = MessagePassing::lattice);
+                           MessagePassing passing = MessagePassing::lattice, const PlaneFit& planes = {});
 
 }  // namespace matchboost

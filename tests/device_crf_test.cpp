@@ -210,6 +210,34 @@ TEST_F(DeviceMeanFieldTest, PlanarMarginalsMatchTheReferenceAndRepeatBitForBit) 
   EXPECT_EQ(device.stats().planes_ms.size(), 3u);
 }
 
+// In lockstep (the reference fed the planes the device run fitted, as `matchboost bench`
+// checks it) no near-tie can change a plane. On this scene the planar marginals then
+// agree within float rounding on every pixel over twice the iterations above (measured
+// max 1.3e-6), so the planes the device was given are the planes it used.
+TEST_F(DeviceMeanFieldTest, PlanarMarginalsInLockstepAgreeWithinRoundingEverywhere) {
+  const Scene s = make_scene(96, 72, 16, 25);
+  const CrfParams params = params_for(true, 6);
+  const PlaneFit ransac = ransac_plane_fit(s.image(), params);
+  std::vector<std::vector<float>> device_planes;
+  DeviceMeanField device(vulkan(), s.image(), s.labels, params);
+  const MeanFieldResult actual = device.run(s.unary, [&](int iteration, std::span<const int> argmax) {
+    return device_planes.emplace_back(ransac(iteration, argmax));
+  });
+  ASSERT_EQ(device_planes.size(), 6u);
+  const MeanFieldResult expected =
+      mean_field(s.image(), s.unary, s.labels, params, MessagePassing::lattice,
+                 [&](int iteration, std::span<const int>) { return device_planes.at(static_cast<std::size_t>(iteration)); });
+  const MarginalAgreement a = compare_marginals(expected.q, actual.q, s.labels, 1e-4f, 1e-5f);
+  std::printf("planar 96x72x16 in lockstep, 6 iterations: %s\n", a.describe().c_str());
+  EXPECT_EQ(a.pixels_beyond, 0u);
+  EXPECT_EQ(a.argmax_differ_not_tie, 0u);
+  // A fit of the wrong size is refused, not read past its end.
+  EXPECT_THROW(device.run(s.unary, [](int, std::span<const int>) { return std::vector<float>(3); }), std::invalid_argument);
+  EXPECT_THROW(mean_field(s.image(), s.unary, s.labels, params, MessagePassing::lattice,
+                          [](int, std::span<const int>) { return std::vector<float>(3); }),
+               std::invalid_argument);
+}
+
 // Limits that force every split: pixel chunks, lattice blocks, splat rounds and target
 // label ranges in the messages; the result still agrees with the reference.
 TEST_F(DeviceMeanFieldTest, SplitWorkStillMatchesTheReference) {

@@ -37,8 +37,17 @@ std::vector<float> absolute_difference_volume(const cv::Mat& first, const cv::Ma
 }
 
 // The device check (tests/device_crf_test.cpp justifies the bounds): marginals within
-// float rounding (kPixelBound) everywhere without planarity; with it, everywhere but on
-// kPlanarFraction of the pixels (near-ties decided differently change planes).
+// float rounding (kPixelBound) everywhere without planarity, the argmax the same but at
+// near-ties. With planarity the device's marginals are compared with a reference run in
+// lockstep, fed the planes the device run fitted: two independent runs fit their planes
+// on argmax labels that differ at near-ties, and RANSAC spreads each such difference to
+// the planes around it, more with every iteration (on the default Aloe crop 1.4 % of
+// the pixels beyond the bound after 4 iterations, 2.2 % after 5, 4.8 % after 8). In
+// lockstep only rounding differs, but the planar messages are float on the device and
+// double in the reference, and the softmax amplifies that at a few pixels (14 of the
+// 168 750 beyond the bound after 5 and after 8 iterations, at most 5e-5 and 9e-5): the
+// bound holds but on kPlanarFraction of the pixels, and each argmax difference is a
+// near-tie or one of them.
 constexpr float kTieGap = 1e-4f, kPixelBound = 1e-5f;
 constexpr double kPlanarFraction = 0.01;
 
@@ -97,12 +106,24 @@ std::vector<BenchRow> bench_crf(const vk::Context& context, const cv::Mat& left,
     const CrfParams params = timed_params(options, planarity);
     const std::string variant = std::to_string(options.labels) + (planarity ? " labels planarity" : " labels flat");
     const MeanFieldResult reference = regularise_stereo(volume, left, valid, params).mean_field;
-    // The device directly (as regularise_stereo runs it), for the stats of what stays on the CPU.
+    // The device directly (as regularise_stereo runs it), for the stats of what stays on
+    // the CPU, with the planes it fits kept for the lockstep reference.
     const std::vector<float> colour = crf_colour(left);
-    DeviceMeanField device_mean_field(context, {left.cols, left.rows, colour}, options.labels, params);
-    const MeanFieldResult device = device_mean_field.run(stereo_unary(volume, valid));
+    const CrfImage image{left.cols, left.rows, colour};
+    const std::vector<float> unary = stereo_unary(volume, valid);
+    std::vector<std::vector<float>> device_planes;
+    const PlaneFit ransac = ransac_plane_fit(image, params);
+    DeviceMeanField device_mean_field(context, image, options.labels, params);
+    const MeanFieldResult device = device_mean_field.run(unary, [&](int iteration, std::span<const int> argmax) {
+      return device_planes.emplace_back(ransac(iteration, argmax));
+    });
     const DeviceMeanField::Stats& stats = device_mean_field.stats();
-    const MarginalAgreement agreement = compare_marginals(reference.q, device.q, options.labels, kTieGap, kPixelBound);
+    MeanFieldResult lockstep;
+    if (planarity)
+      lockstep = mean_field(image, unary, options.labels, params, MessagePassing::lattice,
+                            [&](int iteration, std::span<const int>) { return device_planes.at(static_cast<std::size_t>(iteration)); });
+    const MeanFieldResult& expected = planarity ? lockstep : reference;
+    const MarginalAgreement agreement = compare_marginals(expected.q, device.q, options.labels, kTieGap, kPixelBound);
     if (!agreement.acceptable(planarity ? kPlanarFraction : 0.0))
       throw std::runtime_error("crf (" + variant + "): the Vulkan marginals differ from the reference: " + agreement.describe());
     const std::string device_extra = agreement.json() + ",\"cpu_plane_fit_ms\":" + std::to_string(median(stats.planes_ms)) +

@@ -2,7 +2,6 @@
 
 #include "host/channel_chunks.hpp"
 #include "host/crf/device_transfer.hpp"
-#include "kernels_ref/local_planes.hpp"
 #include "crf_messages.inc"
 
 #include <algorithm>
@@ -189,13 +188,14 @@ double DeviceMeanField::submit() {
   return kernels;
 }
 
-MeanFieldResult DeviceMeanField::run(std::span<const float> unary) {
+MeanFieldResult DeviceMeanField::run(std::span<const float> unary, const PlaneFit& planes) {
   const std::size_t n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
   const auto ul = static_cast<std::size_t>(labels_);
   if (unary.size() != n * ul)
     throw std::invalid_argument("device mean field: the unary is not " + std::to_string(width_) + " x " +
                                 std::to_string(height_) + " x " + std::to_string(labels_));
   stats_ = {};
+  const PlaneFit fit_planes = planes ? planes : ransac_plane_fit({width_, height_, colour_}, params_);
   MeanFieldResult result;
   const std::size_t volume_bytes = n * ul * sizeof(float);
   std::vector<int> labels(n);
@@ -237,8 +237,11 @@ MeanFieldResult DeviceMeanField::run(std::span<const float> unary) {
     stream_->begin();
     if (params_.planarity) {
       const auto fit_start = Clock::now();
-      const std::vector<float> slopes = fit_local_planes(width_, height_, colour_, labels, plane_fit_params(params_, it));
+      const std::vector<float> slopes = fit_planes(it, labels);
       planes_ms = ms_since(fit_start);
+      if (slopes.size() != 2 * n)
+        throw std::invalid_argument("device mean field: the plane fit gave " + std::to_string(slopes.size()) +
+                                    " slopes for " + std::to_string(n) + " pixels");
       const auto copy_start = Clock::now();
       std::memcpy(slopes_upload_.mapped(), slopes.data(), slopes.size() * sizeof(float));
       slopes_upload_.flush(0, slopes.size() * sizeof(float));

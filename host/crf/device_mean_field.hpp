@@ -42,8 +42,9 @@ class DeviceMeanField {
                   std::uint64_t binding_limit = 0, std::uint32_t loop_budget = 0);
   ~DeviceMeanField();
 
-  // As mean_field() (kernels_ref/mean_field.hpp), for a unary of pixels x labels.
-  MeanFieldResult run(std::span<const float> unary);
+  // As mean_field() (kernels_ref/mean_field.hpp), for a unary of pixels x labels; the
+  // planes (with planarity) by `planes`, empty: ransac_plane_fit, on the CPU.
+  MeanFieldResult run(std::span<const float> unary, const PlaneFit& planes = {});
 
   // Per iteration of the last run: the CPU plane fit, and the round trip around it
   // (argmax labels down, slopes up: staging copies on the host plus the transfers' GPU
