@@ -61,24 +61,24 @@ std::vector<double> truncated_gaussian_weights(double s2) {
 
 // The grid compatibility: per pixel, M(l) = Σ_l' a(l') w(|Δcol|) w(|Δrow|) over the
 // sources within the truncation of target l in both axes, w(k) = exp(-k²/2σ²)
-// (σ² < 1/kTruncation² reaches no neighbour: w = [1]). mass: a, pixels x labels.
+// (σ² < 1/kTruncation² reaches no neighbour: w = [1]). values: a, pixels x labels, in;
+// M out (each pixel's a is read whole before its M is written).
 // The truncation is a box and the weight a product, so the sum is taken as two 1-D
 // passes (along the columns of each grid row, then along the rows): 2(2 reach + 1)
 // products per target instead of (2 reach + 1)², the same terms in another order.
-void grid_messages(std::span<const float> mass, int labels, int columns, float sigma_pln, std::span<float> messages) {
+void grid_messages_in_place(std::span<float> values, int labels, int columns, float sigma_pln) {
   const int rows = labels / columns;
   const std::vector<double> w = truncated_gaussian_weights(static_cast<double>(sigma_pln) * sigma_pln);
   const int reach = static_cast<int>(w.size()) - 1;
   const auto weight = [&w](int from, int to) { return w[static_cast<std::size_t>(std::abs(from - to))]; };
   const auto ul = static_cast<std::size_t>(labels);
-  parallel_for(0, static_cast<std::ptrdiff_t>(mass.size() / ul), [&](std::ptrdiff_t pi) {
-    const float* a = mass.data() + static_cast<std::size_t>(pi) * ul;
-    float* m = messages.data() + static_cast<std::size_t>(pi) * ul;
+  parallel_for(0, static_cast<std::ptrdiff_t>(values.size() / ul), [&](std::ptrdiff_t pi) {
+    float* pixel = values.data() + static_cast<std::size_t>(pi) * ul;  // a in, M out
     thread_local std::vector<double> along_row;  // [grid row][target column], per worker
     along_row.assign(ul, 0.0);
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < columns; ++c) {
-        const double source = a[r * columns + c];
+        const double source = pixel[r * columns + c];
         if (!(source > kNegligibleMass)) continue;
         for (int col = std::max(0, c - reach); col <= std::min(columns - 1, c + reach); ++col)
           along_row[static_cast<std::size_t>(r * columns + col)] += source * weight(c, col);
@@ -88,7 +88,7 @@ void grid_messages(std::span<const float> mass, int labels, int columns, float s
         double sum = 0.0;
         for (int r = std::max(0, row - reach); r <= std::min(rows - 1, row + reach); ++r)
           sum += along_row[static_cast<std::size_t>(r * columns + col)] * weight(r, row);
-        m[row * columns + col] = static_cast<float>(sum);
+        pixel[row * columns + col] = static_cast<float>(sum);
       }
   });
 }
@@ -97,22 +97,22 @@ void grid_messages(std::span<const float> mass, int labels, int columns, float s
 // an integer: M(l) = Σ_k w(|k|) a(l + k) over |k| <= reach, a 1-D convolution of each
 // pixel's masses (those not above kNegligibleMass taken as 0, as the planar messages skip
 // them) with one weight table, in float, one contiguous (vectorisable) pass per offset k.
-void flat_messages(std::span<const float> mass, int labels, double s2_plane, std::span<float> messages) {
+// values: a in, M out (each pixel's a is copied out before its M is written).
+void flat_messages_in_place(std::span<float> values, int labels, double s2_plane) {
   const std::vector<double> table = truncated_gaussian_weights(s2_plane);
   const std::vector<float> w(table.begin(), table.end());
   const int reach = static_cast<int>(w.size()) - 1;
   const auto ul = static_cast<std::size_t>(labels), ur = static_cast<std::size_t>(reach);
-  parallel_for(0, static_cast<std::ptrdiff_t>(mass.size() / ul), [&](std::ptrdiff_t pi) {
-    const float* a = mass.data() + static_cast<std::size_t>(pi) * ul;
-    float* m = messages.data() + static_cast<std::size_t>(pi) * ul;
+  parallel_for(0, static_cast<std::ptrdiff_t>(values.size() / ul), [&](std::ptrdiff_t pi) {
+    float* pixel = values.data() + static_cast<std::size_t>(pi) * ul;  // a in, M out
     thread_local std::vector<float> padded;  // reach zeros, the masses, reach zeros; per worker
     padded.assign(ul + 2 * ur, 0.0f);
-    for (std::size_t l = 0; l < ul; ++l) padded[ur + l] = a[l] > kNegligibleMass ? a[l] : 0.0f;
-    for (std::size_t l = 0; l < ul; ++l) m[l] = w[0] * padded[ur + l];
+    for (std::size_t l = 0; l < ul; ++l) padded[ur + l] = pixel[l] > kNegligibleMass ? pixel[l] : 0.0f;
+    for (std::size_t l = 0; l < ul; ++l) pixel[l] = w[0] * padded[ur + l];
     for (std::size_t k = 1; k <= ur; ++k) {
       const float* below = padded.data() + ur - k;
       const float* above = padded.data() + ur + k;
-      for (std::size_t l = 0; l < ul; ++l) m[l] += w[k] * (below[l] + above[l]);
+      for (std::size_t l = 0; l < ul; ++l) pixel[l] += w[k] * (below[l] + above[l]);
     }
   });
 }
@@ -189,14 +189,14 @@ void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, st
   std::vector<float>& filtered = scratch.filtered;
   if (label_columns > 0) check_label_grid(labels, label_columns, slopes);
   if (slopes.empty()) {
-    // One value channel per label: the k̂-weighted masses a_i(l'), then the label
-    // compatibility per pixel, on the label grid or along the one label axis.
-    filtered.resize(q.size());
-    filter(q, labels, filtered);
+    // One value channel per label: the k̂-weighted masses a_i(l'), filtered into the
+    // messages' buffer (no second pixels x labels buffer), then the label compatibility
+    // per pixel in place, on the label grid or along the one label axis.
+    filter(q, labels, messages);
     if (label_columns > 0)
-      grid_messages(filtered, labels, label_columns, sigma_pln, messages);
+      grid_messages_in_place(messages, labels, label_columns, sigma_pln);
     else
-      flat_messages(filtered, labels, static_cast<double>(sigma_pln) * sigma_pln, messages);
+      flat_messages_in_place(messages, labels, static_cast<double>(sigma_pln) * sigma_pln);
     return;
   }
   const std::size_t n = image.pixels();

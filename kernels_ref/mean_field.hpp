@@ -78,8 +78,9 @@ NormalisedFilter brute_force_filter(std::span<const float> features, int dims); 
 // target gathers the filtered mass of the sources within the truncation in both axes.
 void filtered_messages(const NormalisedFilter& filter, const CrfImage& image, std::span<const float> q, int labels,
                        std::span<const float> slopes, float sigma_pln, std::span<float> messages, int label_columns = 0);
-// The same with the pixel-sized buffers it fills (the moment values and their filtered
-// means, or the grid's masses) kept by the caller, as the mean-field iterations do.
+// The same with the buffers the planar messages fill (the moment values and their
+// filtered means, 6 x pixels x labels each) kept by the caller, as the mean-field
+// iterations do; without planes the filtered masses go straight into `messages`.
 struct MessageScratch {
   std::vector<float> values, filtered;
 };
