@@ -10,7 +10,8 @@
 //  - e^r is the degree-7 Taylor polynomial, whose truncation error r^8/8! e^|r| is below
 //    8e-9 relative on |r| <= ln 2 / 2, under a tenth of float's 6e-8 rounding unit;
 //  - 2^n is built in the exponent bits.
-// Relative error against exp in double: within 2 float ulps (ExpNonpositive test).
+// Error against exp in double: at most 1.22 ulps over every float of [-87, 0] (measured
+// once; the ExpNonpositive test sweeps every 61st of them against 1.5).
 // Below -87, where 2^n leaves float's normal range (exp(-87) = 1.6e-38), it returns 0,
 // and so for t = -inf. t must not be NaN (its conversion to an integer is undefined).
 

@@ -142,7 +142,7 @@ float lane_sum(std::span<const float> values) {
 float lane_min(std::span<const float> values) {
   return lane_reduce(values, INFINITY, [](float a, float b) { return b < a ? b : a; });
 }
-float lane_max(std::span<const float> values) {
+float lane_max(std::span<const float> values) {  // of values >= 0
   return lane_reduce(values, 0.0f, [](float a, float b) { return b > a ? b : a; });
 }
 
