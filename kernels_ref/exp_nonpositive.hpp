@@ -15,6 +15,8 @@
 // Below -87, where 2^n leaves float's normal range (exp(-87) = 1.6e-38), it returns 0,
 // and so for t = -inf. t must not be NaN (its conversion to an integer is undefined).
 
+#include "kernels_ref/masked_select.hpp"
+
 #include <bit>
 #include <cstdint>
 
@@ -22,22 +24,13 @@ namespace matchboost {
 
 inline constexpr float kExpNonpositiveFloor = -87.0f;
 
-namespace detail {
-// keep ? a : b through integer masks. GCC (-ftrapping-math, the default) turns a float
-// select that feeds or follows arithmetic into a branch, which keeps a loop scalar.
-inline float masked_select(bool keep, float a, float b) {
-  const std::int32_t mask = -static_cast<std::int32_t>(keep);  // all ones or 0
-  return std::bit_cast<float>((std::bit_cast<std::int32_t>(a) & mask) | (std::bit_cast<std::int32_t>(b) & ~mask));
-}
-}  // namespace detail
-
 inline float exp_nonpositive(float t) {
   constexpr float kLog2e = 1.44269504f;
   constexpr float kLn2Hi = 0.693359375f;     // 355 / 512
   constexpr float kLn2Lo = -2.12194440e-4f;  // ln 2 - kLn2Hi
   constexpr float kRoundShift = 12582912.0f;  // 1.5 x 2^23
   const bool in_range = !(t < kExpNonpositiveFloor);
-  const float clamped = detail::masked_select(in_range, t, kExpNonpositiveFloor);
+  const float clamped = masked_select(in_range, t, kExpNonpositiveFloor);
   const float n = (clamped * kLog2e + kRoundShift) - kRoundShift;
   const float r = (clamped - n * kLn2Hi) - n * kLn2Lo;
   float p = 1.0f / 5040.0f;
@@ -49,7 +42,7 @@ inline float exp_nonpositive(float t) {
   p = p * r + 1.0f;
   p = p * r + 1.0f;
   const float two_to_n = std::bit_cast<float>((static_cast<std::int32_t>(n) + 127) << 23);
-  return p * detail::masked_select(in_range, two_to_n, 0.0f);
+  return p * masked_select(in_range, two_to_n, 0.0f);
 }
 
 }  // namespace matchboost

@@ -2,6 +2,7 @@
 
 #include "host/codebook/splitmix64.hpp"
 #include "host/parallel.hpp"
+#include "kernels_ref/masked_select.hpp"
 
 #include <Eigen/Dense>
 
@@ -25,11 +26,34 @@ struct Plane {
   float residual(const Neighbour& n) const { return n.dd - offset - px * n.dx - py * n.dy; }
 };
 
-float support(std::span<const Neighbour> neighbours, const Plane& plane, float inlier) {
-  float sum = 0.0f;
+// The support of every candidate plane: the summed weight of the neighbours within
+// `inlier` of it. Each candidate's sum runs over the neighbours in their order, so it is
+// the sum a loop over one plane would give, bit for bit; the loop over the candidates
+// inside it is what compiles to SIMD code (a plane at a time is a serial chain of adds
+// behind an unpredictable branch, most of the fit's time).
+struct Candidates {
+  std::vector<Plane> planes;
+  std::vector<float> offset, px, py, support;
+};
+
+void supports(std::span<const Neighbour> neighbours, float inlier, Candidates& c) {
+  const std::size_t count = c.planes.size();
+  c.offset.resize(count);
+  c.px.resize(count);
+  c.py.resize(count);
+  for (std::size_t k = 0; k < count; ++k) c.offset[k] = c.planes[k].offset, c.px[k] = c.planes[k].px, c.py[k] = c.planes[k].py;
+  c.support.assign(count, 0.0f);
   for (const Neighbour& n : neighbours)
-    if (std::abs(plane.residual(n)) <= inlier) sum += n.weight;
-  return sum;
+    for (std::size_t k = 0; k < count; ++k) {
+      const float residual = n.dd - c.offset[k] - c.px[k] * n.dx - c.py[k] * n.dy;  // as Plane::residual
+      c.support[k] += masked_select(std::abs(residual) <= inlier, n.weight, 0.0f);
+    }
+}
+
+float support(std::span<const Neighbour> neighbours, const Plane& plane, float inlier, Candidates& scratch) {
+  scratch.planes.assign(1, plane);
+  supports(neighbours, inlier, scratch);
+  return scratch.support[0];
 }
 
 // The plane through three samples; false when they are collinear.
@@ -78,6 +102,7 @@ std::vector<float> fit_local_planes(int width, int height, std::span<const float
   parallel_for(0, height, [&](std::ptrdiff_t row) {
     const int y = static_cast<int>(row);
     std::vector<Neighbour> neighbours;
+    Candidates candidates;
     for (int x = 0; x < width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
       codebook::SplitMix64 random(codebook::derive_seed(params.seed, i));
@@ -101,29 +126,30 @@ std::vector<float> fit_local_planes(int width, int height, std::span<const float
       // of the surface around it rather than one bent through its wrong label.
       neighbours.push_back({0.0f, 0.0f, 0.0f, 1.0f});
       if (neighbours.size() < 3) continue;  // p = 0
-      Plane best;
-      float best_support = support(neighbours, best, params.inlier);
+      // The hypotheses in draw order, p = 0 first, then their supports all at once; the
+      // best is the first of the largest support among the planes not too steep.
       const auto count = static_cast<std::uint64_t>(neighbours.size());
       const auto steep = [&](const Plane& plane) {
         return std::abs(plane.px) > params.max_slope || std::abs(plane.py) > params.max_slope;
       };
-      const auto consider = [&](const Plane& plane) {
-        if (steep(plane)) return;
-        const float s = support(neighbours, plane, params.inlier);
-        if (s > best_support) best_support = s, best = plane;
-      };
+      candidates.planes.assign(1, Plane{});
       for (int h = 0; h < params.hypotheses; ++h) {
         const Neighbour& a = neighbours[random.below(count)];
         const Neighbour& b = neighbours[random.below(count)];
         const Neighbour& c = neighbours[random.below(count)];
-        consider({a.dd, 0.0f, 0.0f});  // fronto-parallel at a's label
+        candidates.planes.push_back({a.dd, 0.0f, 0.0f});  // fronto-parallel at a's label
         Plane plane;
-        if (through(a, b, c, plane)) consider(plane);
+        if (through(a, b, c, plane) && !steep(plane)) candidates.planes.push_back(plane);
       }
+      supports(neighbours, params.inlier, candidates);
+      Plane best = candidates.planes[0];
+      float best_support = candidates.support[0];
+      for (std::size_t k = 1; k < candidates.planes.size(); ++k)
+        if (candidates.support[k] > best_support) best_support = candidates.support[k], best = candidates.planes[k];
       // Least squares on the inliers, kept unless it loses support.
       Plane refined = best;
       if (refine(neighbours, params.inlier, refined) && !steep(refined) &&
-          support(neighbours, refined, params.inlier) >= best_support)
+          support(neighbours, refined, params.inlier, candidates) >= best_support)
         best = refined;
       slopes[2 * i] = best.px;
       slopes[2 * i + 1] = best.py;
