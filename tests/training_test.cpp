@@ -207,6 +207,28 @@ TEST(Boosting, MeanShareDecidesWhichRepresentationsAreDrawn) {
   EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, t.config), std::invalid_argument);
 }
 
+// At mean_share 1 the training set leaves the bags of words out of its stacks (no stump
+// can read them). Just below 1 it computes them, while the draws (one unit() per
+// dimension either way, none of this seed's this close to 1) pick the same dimensions:
+// the stumps and the loss curve must be the same.
+TEST(Boosting, LeavingOutTheUnreadBagsOfWordsChangesNoStump) {
+  TinyTraining t;
+  t.config.boost.rounds = 10;
+  t.config.boost.mean_share = 1.0;
+  const training::TrainRun without_bags = training::train_matching_model(t.pairs, t.codebooks, t.config);
+  t.config.boost.mean_share = 1.0 - 1e-12;
+  const training::TrainRun with_bags = training::train_matching_model(t.pairs, t.codebooks, t.config);
+  ASSERT_EQ(without_bags.model.stumps.size(), 10u);
+  EXPECT_TRUE(std::equal(without_bags.model.stumps.begin(), without_bags.model.stumps.end(),
+                         with_bags.model.stumps.begin(), with_bags.model.stumps.end(),
+                         [](const model::Stump& a, const model::Stump& b) {
+                           return a.representation == b.representation && a.rectangle == b.rectangle &&
+                                  a.channel == b.channel && a.absolute == b.absolute && a.theta == b.theta &&
+                                  a.a == b.a && a.b == b.b;
+                         }));
+  EXPECT_EQ(without_bags.losses, with_bags.losses);
+}
+
 TEST(Boosting, RectangleDrawReachesTheModelAndIsRecordedOnlyWhenNotTheOriginal) {
   TinyTraining t;
   t.config.boost.rounds = 3;

@@ -46,6 +46,17 @@ std::string fingerprint(TrainConfig config, const std::vector<codebook::Codebook
   return out;
 }
 
+// The stacks the training set computes: every bag of words, unless the dimensions are
+// all drawn from the average texton responses (mean_share 1, as the shipped stereo and
+// change models): then no stump can read a bag, and leaving them out skips most of a
+// stack's time and memory (descriptors, soft assignment, integral images) and changes
+// nothing else (the samples, the draws and every value the boosting reads stay the same).
+StackConfig training_stack_config(const model::Model& skeleton, const BoostParams& boost) {
+  StackConfig config = stack_config_for(skeleton);
+  if (boost.mean_share && *boost.mean_share >= 1.0) config.computed_bags.fill(false);
+  return config;
+}
+
 }  // namespace
 
 std::string config_json(const TrainConfig& c) {
@@ -140,7 +151,7 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
   skeleton.training_config = config_json(config);
   model::validate(skeleton);
 
-  TrainingSet set(pairs, config.task, stack_config_for(skeleton), config.sampling, callbacks.on_pair);
+  TrainingSet set(pairs, config.task, training_stack_config(skeleton, config.boost), config.sampling, callbacks.on_pair);
   const auto mine_before = [&](int round, std::span<const model::Stump> stumps) {
     model::Model so_far = skeleton;
     so_far.stumps.assign(stumps.begin(), stumps.begin() + round);
