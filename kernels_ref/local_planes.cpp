@@ -26,16 +26,17 @@ struct Plane {
   float residual(const Neighbour& n) const { return n.dd - offset - px * n.dx - py * n.dy; }
 };
 
-// The support of every candidate plane: the summed weight of the neighbours within
-// `inlier` of it. Each candidate's sum runs over the neighbours in their order, so it is
-// the sum a loop over one plane would give, bit for bit; the loop over the candidates
-// inside it is what compiles to SIMD code (a plane at a time is a serial chain of adds
-// behind an unpredictable branch, most of the fit's time).
+// A pixel's candidate planes, their coefficients as arrays, and their supports.
 struct Candidates {
   std::vector<Plane> planes;
   std::vector<float> offset, px, py, support;
 };
 
+// The support of every candidate plane: the summed weight of the neighbours within
+// `inlier` of it. Each candidate's sum runs over the neighbours in their order, so it is
+// the sum a loop over one plane would give, bit for bit; the loop over the candidates
+// inside it is what compiles to SIMD code (a plane at a time is a serial chain of adds
+// behind an unpredictable branch, most of the fit's time).
 void supports(std::span<const Neighbour> neighbours, float inlier, Candidates& c) {
   const std::size_t count = c.planes.size();
   c.offset.resize(count);
