@@ -54,13 +54,19 @@ std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, 
          "NaN where the candidate leaves the second image\"}\n";
 }
 
-// "; CRF (vulkan): 5 mean-field iterations, 120 ms each"
+// "; CRF (vulkan): 5 mean-field iterations in 800 ms (the first 320, then 120 each)".
+// The first iteration is timed apart: it also faults in the lattice's buffers, which on
+// a large image can cost several later iterations.
 std::string crf_summary(const MeanFieldResult& mf, const vk::Context* device) {
-  double total_ms = 0.0;
-  for (const double ms : mf.iteration_ms) total_ms += ms;
-  char text[96];
-  std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations, %.0f ms each", device ? "vulkan" : "CPU reference",
-                mf.iterations, mf.iterations ? total_ms / mf.iterations : 0.0);
+  double later_ms = 0.0;
+  for (std::size_t i = 1; i < mf.iteration_ms.size(); ++i) later_ms += mf.iteration_ms[i];
+  const double first_ms = mf.iteration_ms.empty() ? 0.0 : mf.iteration_ms.front();
+  char text[160];
+  const int written = std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations in %.0f ms",
+                                    device ? "vulkan" : "CPU reference", mf.iterations, first_ms + later_ms);
+  if (mf.iteration_ms.size() > 1 && written > 0 && static_cast<std::size_t>(written) < sizeof text)
+    std::snprintf(text + written, sizeof text - static_cast<std::size_t>(written), " (the first %.0f, then %.0f each)", first_ms,
+                  later_ms / static_cast<double>(mf.iteration_ms.size() - 1));
   return text;
 }
 

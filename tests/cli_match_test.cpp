@@ -123,7 +123,8 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
                 &log),
             0)
       << log;
-  EXPECT_NE(log.find("CRF (CPU reference): 2 mean-field iterations"), std::string::npos) << log;
+  EXPECT_NE(log.find("CRF (CPU reference): 2 mean-field iterations in "), std::string::npos) << log;
+  EXPECT_NE(log.find(" ms (the first "), std::string::npos) << log;  // timed apart from the later ones
   const cv::Mat regularised = io::read_flo(file("flow_crf/flow_crf.flo"));
   ASSERT_EQ(regularised.size(), cv::Size(kWidth, kHeight));
   for (int y = 0; y < kHeight; ++y)
