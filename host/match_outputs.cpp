@@ -61,13 +61,13 @@ std::string crf_summary(const MeanFieldResult& mf, const vk::Context* device) {
   double later_ms = 0.0;
   for (std::size_t i = 1; i < mf.iteration_ms.size(); ++i) later_ms += mf.iteration_ms[i];
   const double first_ms = mf.iteration_ms.empty() ? 0.0 : mf.iteration_ms.front();
-  char text[160];
-  const int written = std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations in %.0f ms",
-                                    device ? "vulkan" : "CPU reference", mf.iterations, first_ms + later_ms);
-  if (mf.iteration_ms.size() > 1 && written > 0 && static_cast<std::size_t>(written) < sizeof text)
-    std::snprintf(text + written, sizeof text - static_cast<std::size_t>(written), " (the first %.0f, then %.0f each)", first_ms,
+  char text[96], later[64] = "";
+  std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations in %.0f ms", device ? "vulkan" : "CPU reference",
+                mf.iterations, first_ms + later_ms);
+  if (mf.iteration_ms.size() > 1)
+    std::snprintf(later, sizeof later, " (the first %.0f, then %.0f each)", first_ms,
                   later_ms / static_cast<double>(mf.iteration_ms.size() - 1));
-  return text;
+  return std::string(text) + later;
 }
 
 std::string write_stereo(const std::string& out, const MatchSpec& spec, const OutputSettings& settings,

@@ -26,10 +26,13 @@ struct Plane {
   float residual(const Neighbour& n) const { return n.dd - offset - px * n.dx - py * n.dy; }
 };
 
-// A pixel's candidate planes, their coefficients as arrays, and their supports.
+// A pixel's candidate planes, coefficient by coefficient, and their supports.
 struct Candidates {
-  std::vector<Plane> planes;
   std::vector<float> offset, px, py, support;
+  void clear() { offset.clear(), px.clear(), py.clear(); }
+  void add(const Plane& p) { offset.push_back(p.offset), px.push_back(p.px), py.push_back(p.py); }
+  Plane at(std::size_t k) const { return {offset[k], px[k], py[k]}; }
+  std::size_t size() const { return offset.size(); }
 };
 
 // The support of every candidate plane: the summed weight of the neighbours within
@@ -38,21 +41,17 @@ struct Candidates {
 // inside it is what compiles to SIMD code (a plane at a time is a serial chain of adds
 // behind an unpredictable branch, most of the fit's time).
 void supports(std::span<const Neighbour> neighbours, float inlier, Candidates& c) {
-  const std::size_t count = c.planes.size();
-  c.offset.resize(count);
-  c.px.resize(count);
-  c.py.resize(count);
-  for (std::size_t k = 0; k < count; ++k) c.offset[k] = c.planes[k].offset, c.px[k] = c.planes[k].px, c.py[k] = c.planes[k].py;
-  c.support.assign(count, 0.0f);
+  c.support.assign(c.size(), 0.0f);
   for (const Neighbour& n : neighbours)
-    for (std::size_t k = 0; k < count; ++k) {
+    for (std::size_t k = 0; k < c.size(); ++k) {
       const float residual = n.dd - c.offset[k] - c.px[k] * n.dx - c.py[k] * n.dy;  // as Plane::residual
       c.support[k] += masked_select(std::abs(residual) <= inlier, n.weight, 0.0f);
     }
 }
 
 float support(std::span<const Neighbour> neighbours, const Plane& plane, float inlier, Candidates& scratch) {
-  scratch.planes.assign(1, plane);
+  scratch.clear();
+  scratch.add(plane);
   supports(neighbours, inlier, scratch);
   return scratch.support[0];
 }
@@ -133,20 +132,22 @@ std::vector<float> fit_local_planes(int width, int height, std::span<const float
       const auto steep = [&](const Plane& plane) {
         return std::abs(plane.px) > params.max_slope || std::abs(plane.py) > params.max_slope;
       };
-      candidates.planes.assign(1, Plane{});
+      candidates.clear();
+      candidates.add(Plane{});
       for (int h = 0; h < params.hypotheses; ++h) {
         const Neighbour& a = neighbours[random.below(count)];
         const Neighbour& b = neighbours[random.below(count)];
         const Neighbour& c = neighbours[random.below(count)];
-        candidates.planes.push_back({a.dd, 0.0f, 0.0f});  // fronto-parallel at a's label
+        candidates.add({a.dd, 0.0f, 0.0f});  // fronto-parallel at a's label
         Plane plane;
-        if (through(a, b, c, plane) && !steep(plane)) candidates.planes.push_back(plane);
+        if (through(a, b, c, plane) && !steep(plane)) candidates.add(plane);
       }
       supports(neighbours, params.inlier, candidates);
-      Plane best = candidates.planes[0];
-      float best_support = candidates.support[0];
-      for (std::size_t k = 1; k < candidates.planes.size(); ++k)
-        if (candidates.support[k] > best_support) best_support = candidates.support[k], best = candidates.planes[k];
+      std::size_t best_k = 0;
+      for (std::size_t k = 1; k < candidates.size(); ++k)
+        if (candidates.support[k] > candidates.support[best_k]) best_k = k;
+      Plane best = candidates.at(best_k);
+      const float best_support = candidates.support[best_k];
       // Least squares on the inliers, kept unless it loses support.
       Plane refined = best;
       if (refine(neighbours, params.inlier, refined) && !steep(refined) &&

@@ -328,8 +328,11 @@ float mean_field_update(std::span<const float> unary, std::span<const float> mes
       const float total = lane_sum(energy);
       for (std::size_t l = 0; l < ul; ++l) e[l] /= total;
     }
-    for (std::size_t l = 0; l < ul; ++l) std::swap(qi[l], e[l]);  // e: the previous marginals
-    for (std::size_t l = 0; l < ul; ++l) e[l] = std::abs(qi[l] - e[l]);
+    for (std::size_t l = 0; l < ul; ++l) {  // e becomes each marginal's change
+      const float updated = e[l];
+      e[l] = std::abs(updated - qi[l]);
+      qi[l] = updated;
+    }
     row_change[i] = lane_max(energy);
   });
   return n == 0 ? 0.0f : *std::max_element(row_change.begin(), row_change.end());
@@ -358,6 +361,16 @@ PlaneFit ransac_plane_fit(const CrfImage& image, const CrfParams& params) {
   return [image, params](int iteration, std::span<const int> argmax) {
     return fit_local_planes(image.width, image.height, image.colour, argmax, plane_fit_params(params, iteration));
   };
+}
+
+PlaneFit PlaneRecording::record(PlaneFit fit) {
+  return [this, fit = std::move(fit)](int iteration, std::span<const int> argmax) {
+    return planes_.emplace_back(fit(iteration, argmax));
+  };
+}
+
+PlaneFit PlaneRecording::replay() const {
+  return [this](int iteration, std::span<const int>) { return planes_.at(static_cast<std::size_t>(iteration)); };
 }
 
 MeanFieldResult mean_field(const CrfImage& image, std::span<const float> unary, int labels, const CrfParams& params,

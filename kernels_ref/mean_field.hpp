@@ -120,6 +120,18 @@ using PlaneFit = std::function<std::vector<float>(int iteration, std::span<const
 // Keeps a view of image.colour.
 PlaneFit ransac_plane_fit(const CrfImage& image, const CrfParams& params);
 
+// The planes one run fits, kept to give another run the same planes (lockstep): pass
+// record(fit) to the first run and replay() to the second. Both capture this object.
+class PlaneRecording {
+ public:
+  PlaneFit record(PlaneFit fit);  // fits by `fit` and keeps each iteration's planes
+  PlaneFit replay() const;        // iteration k's kept planes (std::out_of_range past them)
+  std::size_t iterations() const { return planes_.size(); }
+
+ private:
+  std::vector<std::vector<float>> planes_;
+};
+
 // Mean field from Q = softmax(-U): each iteration fits the local planes on the argmax of
 // the current marginals (when params.planarity; by `planes`, empty: ransac_plane_fit),
 // passes messages, and updates. Another fit serves to run in lockstep with another

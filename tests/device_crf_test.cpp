@@ -217,16 +217,12 @@ TEST_F(DeviceMeanFieldTest, PlanarMarginalsMatchTheReferenceAndRepeatBitForBit) 
 TEST_F(DeviceMeanFieldTest, PlanarMarginalsInLockstepAgreeWithinRoundingEverywhere) {
   const Scene s = make_scene(96, 72, 16, 25);
   const CrfParams params = params_for(true, 6);
-  const PlaneFit ransac = ransac_plane_fit(s.image(), params);
-  std::vector<std::vector<float>> device_planes;
+  PlaneRecording device_planes;
   DeviceMeanField device(vulkan(), s.image(), s.labels, params);
-  const MeanFieldResult actual = device.run(s.unary, [&](int iteration, std::span<const int> argmax) {
-    return device_planes.emplace_back(ransac(iteration, argmax));
-  });
-  ASSERT_EQ(device_planes.size(), 6u);
+  const MeanFieldResult actual = device.run(s.unary, device_planes.record(ransac_plane_fit(s.image(), params)));
+  ASSERT_EQ(device_planes.iterations(), 6u);
   const MeanFieldResult expected =
-      mean_field(s.image(), s.unary, s.labels, params, MessagePassing::lattice,
-                 [&](int iteration, std::span<const int>) { return device_planes.at(static_cast<std::size_t>(iteration)); });
+      mean_field(s.image(), s.unary, s.labels, params, MessagePassing::lattice, device_planes.replay());
   const MarginalAgreement a = compare_marginals(expected.q, actual.q, s.labels, 1e-4f, 1e-5f);
   std::printf("planar 96x72x16 in lockstep, 6 iterations: %s\n", a.describe().c_str());
   EXPECT_EQ(a.pixels_beyond, 0u);

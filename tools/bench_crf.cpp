@@ -111,17 +111,13 @@ std::vector<BenchRow> bench_crf(const vk::Context& context, const cv::Mat& left,
     const std::vector<float> colour = crf_colour(left);
     const CrfImage image{left.cols, left.rows, colour};
     const std::vector<float> unary = stereo_unary(volume, valid);
-    std::vector<std::vector<float>> device_planes;
-    const PlaneFit ransac = ransac_plane_fit(image, params);
+    PlaneRecording device_planes;
     DeviceMeanField device_mean_field(context, image, options.labels, params);
-    const MeanFieldResult device = device_mean_field.run(unary, [&](int iteration, std::span<const int> argmax) {
-      return device_planes.emplace_back(ransac(iteration, argmax));
-    });
+    const MeanFieldResult device = device_mean_field.run(unary, device_planes.record(ransac_plane_fit(image, params)));
     const DeviceMeanField::Stats& stats = device_mean_field.stats();
     MeanFieldResult lockstep;
     if (planarity)
-      lockstep = mean_field(image, unary, options.labels, params, MessagePassing::lattice,
-                            [&](int iteration, std::span<const int>) { return device_planes.at(static_cast<std::size_t>(iteration)); });
+      lockstep = mean_field(image, unary, options.labels, params, MessagePassing::lattice, device_planes.replay());
     const MeanFieldResult& expected = planarity ? lockstep : reference;
     const MarginalAgreement agreement = compare_marginals(expected.q, device.q, options.labels, kTieGap, kPixelBound);
     if (!agreement.acceptable(planarity ? kPlanarFraction : 0.0))

@@ -71,6 +71,10 @@ void reweight(const TrainingSet& set, std::span<const std::int64_t> responses, B
   state.log_loss = top + std::log(total);
 }
 
+bool draws_bags_of_words(const BoostParams& params) {
+  return !params.mean_share || *params.mean_share < 1.0;  // draw_dimensions: unit() < share, unit() in [0, 1)
+}
+
 void boost(const TrainingSet& set, const RectangleSets& rectangles,
            const std::array<std::uint32_t, kRepresentations>& channels, const BoostParams& params, BoostState& state,
            const std::function<bool(const BoostState&)>& on_round) {

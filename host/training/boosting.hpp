@@ -49,6 +49,10 @@ struct BoostState {
   double log_loss = 0.0;        // log of the last loss, accumulated exactly as the weights were normalised
 };
 
+// Whether the draws can pick a bag of words: not when every dimension comes from the
+// average texton responses (mean_share 1). The training set then leaves the bags out.
+bool draws_bags_of_words(const BoostParams& params);
+
 // The state before the first round: equal total weight per class, no stumps.
 BoostState initial_state(const TrainingSet& set);
 

@@ -46,14 +46,13 @@ std::string fingerprint(TrainConfig config, const std::vector<codebook::Codebook
   return out;
 }
 
-// The stacks the training set computes: every bag of words, unless the dimensions are
-// all drawn from the average texton responses (mean_share 1, as the shipped stereo and
-// change models): then no stump can read a bag, and leaving them out skips most of a
-// stack's time and memory (descriptors, soft assignment, integral images) and changes
-// nothing else (the samples, the draws and every value the boosting reads stay the same).
+// The stacks the training set computes: the bags of words only where the draws can pick
+// them. Left out (mean_share 1, as the shipped stereo and change recipes), they cost no
+// descriptors, soft assignment or integral images, most of a stack's time and memory,
+// and nothing the boosting reads changes.
 StackConfig training_stack_config(const model::Model& skeleton, const BoostParams& boost) {
   StackConfig config = stack_config_for(skeleton);
-  if (boost.mean_share && *boost.mean_share >= 1.0) config.computed_bags.fill(false);
+  if (!draws_bags_of_words(boost)) config.computed_bags.fill(false);
   return config;
 }
 
