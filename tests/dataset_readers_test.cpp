@@ -136,6 +136,27 @@ TEST_F(DatasetReaders, MiddleburyV2ReadsScaleRangeAndMaskAndPaletteTruth) {
   EXPECT_TRUE(std::isnan(p.disparity.at<float>(0, 1)));
   EXPECT_EQ(p.nonoccluded.at<unsigned char>(0, 2), 255);
   EXPECT_EQ(p.nonoccluded.at<unsigned char>(0, 3), 0);
+  EXPECT_TRUE(p.near_discontinuities.empty());  // no disc.png yet
+
+  // disc.png: 255 near a discontinuity, 128 occluded, 0 elsewhere; only 255 is the region.
+  grey(scene / "disc.png", [](int x, int) { return x == 1 ? 255 : x == 4 ? 128 : 0; });
+  const std::string v2 = (folder() / "middlebury_v2").string();
+  const GroundTruthPair with_disc = load_pair(list_pairs(v2, Task::stereo).at(0), Task::stereo);
+  EXPECT_EQ(with_disc.near_discontinuities.at<unsigned char>(2, 1), 255);
+  EXPECT_EQ(with_disc.near_discontinuities.at<unsigned char>(2, 4), 0);
+  EXPECT_EQ(with_disc.near_discontinuities.at<unsigned char>(2, 0), 0);
+  // Mirrored with the pair, as the non-occlusion mask is.
+  PairEntry mirrored = list_pairs(v2, Task::stereo).at(0);
+  mirrored.mirrored = true;
+  EXPECT_EQ(load_pair(mirrored, Task::stereo).near_discontinuities.at<unsigned char>(2, kW - 2), 255);
+  // Resized with the pair.
+  EXPECT_EQ(load_pair(mirrored, Task::stereo, 0.5).near_discontinuities.size(), cv::Size(kW / 2, kH / 2));
+  // A disc.png alone, without nonocc.png, is still the discontinuity mask.
+  fs::remove(scene / "nonocc.png");
+  const GroundTruthPair disc_only = load_pair(list_pairs(v2, Task::stereo).at(0), Task::stereo);
+  EXPECT_TRUE(disc_only.nonoccluded.empty());
+  EXPECT_EQ(disc_only.near_discontinuities.at<unsigned char>(2, 1), 255);
+  grey(scene / "nonocc.png", [](int x, int) { return x < 3 ? 255 : 0; });
 
   // A colour ground truth whose channels differ is not grey labels.
   truth.at<cv::Vec3b>(1, 1) = cv::Vec3b(1, 2, 3);

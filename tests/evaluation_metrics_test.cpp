@@ -25,7 +25,7 @@ TEST(StereoMetrics, BadRatesAndErrorsOverNonOccludedAndAllKnownPixels) {
   const cv::Mat truth = row({10, 10, 10, 10, 10, kNaN});
   const cv::Mat estimate = row({10, 11.5f, 7.5f, 13.5f, 15, 99});
   cv::Mat nonocc = (cv::Mat_<unsigned char>(1, 6) << 255, 255, 255, 0, 0, 255);
-  const StereoScores s = score_disparity(estimate, truth, nonocc);
+  const StereoScores s = score_disparity(estimate, {truth, nonocc, {}});
   EXPECT_EQ(s.pixels_all, 5u);
   EXPECT_EQ(s.pixels_nonoccluded, 3u);
   // > 1: 4 of 5; > 2: 3; > 3: 2; > 4: 1.
@@ -40,11 +40,33 @@ TEST(StereoMetrics, BadRatesAndErrorsOverNonOccludedAndAllKnownPixels) {
   EXPECT_DOUBLE_EQ(s.mae_all, 12.5 / 5.0);
   EXPECT_DOUBLE_EQ(s.mae_nonoccluded, 4.0 / 3.0);
 
-  const StereoScores no_mask = score_disparity(estimate, truth, cv::Mat());
+  EXPECT_TRUE(std::isnan(s.bad_discontinuities[1]));  // no discontinuity mask
+
+  const StereoScores no_mask = score_disparity(estimate, {truth, {}, {}});
   EXPECT_TRUE(std::isnan(no_mask.bad_nonoccluded[1]));
   EXPECT_DOUBLE_EQ(no_mask.bad_all[1], 0.6);
   // A hole where the truth is known must be filled first.
-  EXPECT_THROW(score_disparity(row({10, kNaN, 10, 10, 10, 10}), truth, nonocc), std::invalid_argument);
+  EXPECT_THROW(score_disparity(row({10, kNaN, 10, 10, 10, 10}), {truth, nonocc, {}}), std::invalid_argument);
+}
+
+TEST(StereoMetrics, BadRatesNearDepthDiscontinuities) {
+  // Errors 0, 1.5, 2.5, 3.5, 5 at known pixels; the sixth pixel, unknown, is in the mask
+  // too and must not count.
+  const cv::Mat truth = row({10, 10, 10, 10, 10, kNaN});
+  const cv::Mat estimate = row({10, 11.5f, 7.5f, 13.5f, 15, 99});
+  const cv::Mat disc = (cv::Mat_<unsigned char>(1, 6) << 0, 255, 0, 255, 255, 255);
+  const StereoScores s = score_disparity(estimate, {truth, {}, disc});
+  EXPECT_EQ(s.pixels_discontinuities, 3u);
+  // Errors there 1.5, 3.5, 5: > 1 all three, > 2 and > 3 two, > 4 one.
+  EXPECT_DOUBLE_EQ(s.bad_discontinuities[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.bad_discontinuities[1], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.bad_discontinuities[2], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.bad_discontinuities[3], 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.bad_all[1], 0.6);  // the other regions do not move
+  EXPECT_TRUE(std::isnan(s.bad_nonoccluded[1]));
+  // A mask of another size, or not 8-bit, is refused.
+  EXPECT_THROW(score_disparity(estimate, {truth, {}, cv::Mat(1, 5, CV_8UC1, cv::Scalar(0))}), std::invalid_argument);
+  EXPECT_THROW(score_disparity(estimate, {truth, {}, cv::Mat(1, 6, CV_32FC1, cv::Scalar(0))}), std::invalid_argument);
 }
 
 TEST(FlowMetrics, EndPointErrorMeanOverKnownPixels) {

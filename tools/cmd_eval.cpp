@@ -127,7 +127,8 @@ class Evaluation {
     const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
     const StereoVolume volume{pair.first.cols, pair.first.rows, d_max + 1, 0, cost};
     const double unary_ms = elapsed_ms(start);
-    add_model_rows(table_, pair.name, volume, pair.disparity, pair.nonoccluded, unary_ms);
+    const evaluation::StereoTruth truth{pair.disparity, pair.nonoccluded, pair.near_discontinuities};
+    add_model_rows(table_, pair.name, volume, truth, unary_ms);
     if (s_.crf) {
       // The planarity term's effect is the question the paper raises, so with planes on
       // the CRF also runs without them on the same volume ("model_crf_flat").
@@ -138,7 +139,7 @@ class Evaluation {
         const auto crf_start = Clock::now();
         const StereoCrfResult r = regularise_stereo(volume, pair.first, valid, params, matcher_.context());
         crf_ms = elapsed_ms(crf_start);
-        add_disparity_row(table_, pair.name, method, r.disparity, pair.disparity, pair.nonoccluded, unary_ms + crf_ms);
+        add_disparity_row(table_, pair.name, method, r.disparity, truth, unary_ms + crf_ms);
         return r.disparity;
       };
       if (s_.crf->planarity) {
@@ -150,11 +151,11 @@ class Evaluation {
       if (s_.crf_left_right_check) {
         const auto right_start = Clock::now();
         const cv::Mat right = regularise_stereo_right_view(volume, pair.second, *s_.crf, matcher_.context());
-        add_disparity_row(table_, pair.name, "model_crf_lrc", consistent_disparity(left, right), pair.disparity,
-                          pair.nonoccluded, unary_ms + crf_ms + elapsed_ms(right_start));
+        add_disparity_row(table_, pair.name, "model_crf_lrc", consistent_disparity(left, right), truth,
+                          unary_ms + crf_ms + elapsed_ms(right_start));
       }
     }
-    if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, pair.disparity, pair.nonoccluded);
+    if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, truth);
   }
 
   void flow(const datasets::GroundTruthPair& pair) {

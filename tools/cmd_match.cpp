@@ -34,22 +34,21 @@ void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::
     throw std::runtime_error(truth_path + ": is " + std::to_string(truth_full.cols) + "x" + std::to_string(truth_full.rows) +
                              " but the images are " + std::to_string(r.full_size.width) + "x" +
                              std::to_string(r.full_size.height));
-  const cv::Mat truth = datasets::scale_disparity(truth_full, r.first.size());
+  const evaluation::StereoTruth truth{datasets::scale_disparity(truth_full, r.first.size()), {}, {}};
   std::printf("\naccuracy against %s (%dx%d; bad-N: |d - d_gt| > N px; holes filled as the KITTI devkit does):\n",
-              truth_path.c_str(), truth.cols, truth.rows);
+              truth_path.c_str(), truth.disparity.cols, truth.disparity.rows);
   ScoreTable table("stereo", stereo_score_columns());
   table.print_header();
   const std::string pair = std::filesystem::path(r.first_path).stem().string();
   const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.cost};
-  add_model_rows(table, pair, volume, truth, cv::Mat(), -1.0);
+  add_model_rows(table, pair, volume, truth, -1.0);
   // The regularised disparities as written, so the rows score exactly the files.
   const auto add_written = [&](const char* method, const char* file) {
-    add_disparity_row(table, pair, method, io::read_pfm((std::filesystem::path(r.out_dir) / file).string()), truth,
-                      cv::Mat(), -1.0);
+    add_disparity_row(table, pair, method, io::read_pfm((std::filesystem::path(r.out_dir) / file).string()), truth, -1.0);
   };
   if (settings.crf) add_written("model_crf", "disparity_crf.pfm");
   if (settings.crf_left_right_check) add_written("model_crf_lrc", "disparity_crf_lrc.pfm");
-  add_stereo_baseline_rows(table, pair, r.first, r.second, std::max(spec.d_max, 0), truth, cv::Mat());
+  add_stereo_baseline_rows(table, pair, r.first, r.second, std::max(spec.d_max, 0), truth);
 }
 
 }  // namespace

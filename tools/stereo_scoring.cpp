@@ -2,7 +2,6 @@
 
 #include "host/evaluation/baselines.hpp"
 #include "host/evaluation/hole_filling.hpp"
-#include "host/evaluation/metrics.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -20,7 +19,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 
 std::vector<ScoreColumn> stereo_score_columns() {
   std::vector<ScoreColumn> columns;
-  for (const char* region : {"noc", "all"})
+  for (const char* region : {"noc", "all", "disc"})
     for (const float t : evaluation::kBadThresholds)
       columns.push_back({"bad" + std::to_string(static_cast<int>(t)) + "_" + region, true});
   columns.push_back({"mae_noc", false});
@@ -29,18 +28,19 @@ std::vector<ScoreColumn> stereo_score_columns() {
   return columns;
 }
 
-std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded) {
+std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const evaluation::StereoTruth& truth) {
   std::size_t known = 0, estimated = 0;
-  for (int y = 0; y < truth.rows; ++y)
-    for (int x = 0; x < truth.cols; ++x)
-      if (std::isfinite(truth.at<float>(y, x))) {
+  for (int y = 0; y < truth.disparity.rows; ++y)
+    for (int x = 0; x < truth.disparity.cols; ++x)
+      if (std::isfinite(truth.disparity.at<float>(y, x))) {
         ++known;
         if (std::isfinite(raw_disparity.at<float>(y, x))) ++estimated;
       }
   const evaluation::StereoScores s =
-      evaluation::score_disparity(evaluation::fill_disparity_holes(raw_disparity), truth, nonoccluded);
+      evaluation::score_disparity(evaluation::fill_disparity_holes(raw_disparity), truth);
   std::vector<double> row(s.bad_nonoccluded.begin(), s.bad_nonoccluded.end());
   row.insert(row.end(), s.bad_all.begin(), s.bad_all.end());
+  row.insert(row.end(), s.bad_discontinuities.begin(), s.bad_discontinuities.end());
   row.push_back(s.mae_nonoccluded);
   row.push_back(s.mae_all);
   row.push_back(known == 0 ? std::nan("") : static_cast<double>(estimated) / static_cast<double>(known));
@@ -48,29 +48,29 @@ std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat
 }
 
 void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
-                       const cv::Mat& truth, const cv::Mat& nonoccluded, double milliseconds) {
-  table.add(pair, method, stereo_score_row(disparity, truth, nonoccluded), milliseconds);
+                       const evaluation::StereoTruth& truth, double milliseconds) {
+  table.add(pair, method, stereo_score_row(disparity, truth), milliseconds);
 }
 
-void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume, const cv::Mat& truth,
-                    const cv::Mat& nonoccluded, double milliseconds) {
+void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume,
+                    const evaluation::StereoTruth& truth, double milliseconds) {
   const cv::Mat disparity = winner_take_all(volume);
-  table.add(pair, "model", stereo_score_row(disparity, truth, nonoccluded), milliseconds);
+  table.add(pair, "model", stereo_score_row(disparity, truth), milliseconds);
   cv::Mat checked = disparity.clone();
   checked.setTo(std::numeric_limits<float>::quiet_NaN(), inverse_match_valid(volume) == 0);
-  table.add(pair, "model_lrc", stereo_score_row(checked, truth, nonoccluded), milliseconds);
+  table.add(pair, "model_lrc", stereo_score_row(checked, truth), milliseconds);
 }
 
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
-                              int max_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded) {
+                              int max_disparity, const evaluation::StereoTruth& truth) {
   auto start = std::chrono::steady_clock::now();
   const cv::Mat sgbm = evaluation::sgbm_disparity(left, right, max_disparity);
   const double sgbm_ms = elapsed_ms(start);
-  table.add(pair, "sgbm", stereo_score_row(sgbm, truth, nonoccluded), sgbm_ms);
+  table.add(pair, "sgbm", stereo_score_row(sgbm, truth), sgbm_ms);
   start = std::chrono::steady_clock::now();
   const cv::Mat bm = evaluation::bm_disparity(left, right, max_disparity);
   const double bm_ms = elapsed_ms(start);
-  table.add(pair, "bm", stereo_score_row(bm, truth, nonoccluded), bm_ms);
+  table.add(pair, "bm", stereo_score_row(bm, truth), bm_ms);
 }
 
 void add_mean_rows(ScoreTable& table) {

@@ -4,6 +4,7 @@
 // KITTI devkit fills them, then the bad-pixel rates and mean absolute errors; and the
 // OpenCV baselines (StereoSGBM, StereoBM) run and scored on the same pair.
 #include "host/disparity.hpp"
+#include "host/evaluation/metrics.hpp"
 #include "tools/score_table.hpp"
 
 #include <opencv2/core.hpp>
@@ -13,23 +14,24 @@
 
 namespace matchboost::tools {
 
-// bad1..4 over non-occluded and over all known pixels, MAE of both, density.
+// bad1..4 over non-occluded pixels, all known pixels and those near depth
+// discontinuities, MAE of the first two, density.
 std::vector<ScoreColumn> stereo_score_columns();
 
 // One row of stereo_score_columns for a raw disparity map (NaN = no estimate).
-std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded);
+std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const evaluation::StereoTruth& truth);
 
 // Adds the rows "model" (winner-take-all of the volume) and "model_lrc" (the same with
 // the pixels failing inverse matching as holes).
-void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume, const cv::Mat& truth,
-                    const cv::Mat& nonoccluded, double milliseconds);
+void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume,
+                    const evaluation::StereoTruth& truth, double milliseconds);
 
 // A row for any other disparity map (e.g. "model_crf", the regularised one).
 void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
-                       const cv::Mat& truth, const cv::Mat& nonoccluded, double milliseconds);
+                       const evaluation::StereoTruth& truth, double milliseconds);
 // Runs StereoSGBM and StereoBM over 0..max_disparity and adds their rows "sgbm", "bm".
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
-                              int max_disparity, const cv::Mat& truth, const cv::Mat& nonoccluded);
+                              int max_disparity, const evaluation::StereoTruth& truth);
 
 // Prints the "mean" row of every method of the table.
 void add_mean_rows(ScoreTable& table);

@@ -57,6 +57,8 @@ void check_read(const GroundTruthPair& pair, Task task, const PairEntry& entry) 
   if (truth.empty() || truth.type() != type) throw std::logic_error(entry.layout + " read no " + task_name(task) + " ground truth");
   require_size(truth, entry.truth_path, pair.first, entry.first_path);
   if (!pair.nonoccluded.empty()) require_size(pair.nonoccluded, "the non-occlusion mask", pair.first, entry.first_path);
+  if (!pair.near_discontinuities.empty())
+    require_size(pair.near_discontinuities, "the depth-discontinuity mask", pair.first, entry.first_path);
 }
 
 }  // namespace
@@ -128,8 +130,11 @@ GroundTruthPair read_and_scale(const PairEntry& entry, Task task, double scale) 
 
   pair.first = resize_image(pair.first, size);
   pair.second = resize_image(pair.second, size);
-  if (!pair.nonoccluded.empty())
-    pair.nonoccluded = gather_mask(pair.nonoccluded, nearest_known_sources(known_truth(pair, task), size), size);
+  if (!pair.nonoccluded.empty() || !pair.near_discontinuities.empty()) {
+    const std::vector<int> sources = nearest_known_sources(known_truth(pair, task), size);
+    for (cv::Mat* mask : {&pair.nonoccluded, &pair.near_discontinuities})
+      if (!mask->empty()) *mask = gather_mask(*mask, sources, size);
+  }
   if (task == Task::stereo) pair.disparity = scale_disparity(pair.disparity, size);
   if (task == Task::flow) pair.flow = scale_flow(pair.flow, size);
   if (task == Task::change) pair.change = scale_labels(pair.change, size, kChangeUnknown);
@@ -137,7 +142,7 @@ GroundTruthPair read_and_scale(const PairEntry& entry, Task task, double scale) 
 }
 
 void mirror_left_right(GroundTruthPair& pair) {
-  for (cv::Mat* m : {&pair.first, &pair.second, &pair.disparity, &pair.nonoccluded})
+  for (cv::Mat* m : {&pair.first, &pair.second, &pair.disparity, &pair.nonoccluded, &pair.near_discontinuities})
     if (!m->empty()) {
       cv::Mat mirrored;
       cv::flip(*m, mirrored, 1);

@@ -26,6 +26,8 @@ struct GroundTruthPair {
   cv::Mat flow;                          // flow: CV_32FC2 (u, v) in pixels at this scale, NaN unknown
   cv::Mat change;                        // change: CV_8UC1, kChangeNone / kChangeYes / kChangeUnknown
   cv::Mat nonoccluded;                   // CV_8UC1, 255 where evaluated as non-occluded (empty: not provided)
+  cv::Mat near_discontinuities;          // stereo: CV_8UC1, 255 at non-occluded pixels near a depth discontinuity
+                                         // (Middlebury v2 disc.png; empty: not provided)
 };
 
 inline constexpr unsigned char kChangeNone = 0;

@@ -4,7 +4,8 @@
 //    disparity = value / 3 in ThirdSize, / 2 in HalfSize, / 1 in FullSize folders;
 //  * the v2 evaluation set (tsukuba, venus, teddy, cones): imL.png, imR.png,
 //    groundtruth.png = disparity * scale, info.txt (line 1 the scale, line 2 the largest
-//    disparity), nonocc.png (255 = non-occluded and evaluated);
+//    disparity), nonocc.png (255 = non-occluded and evaluated), disc.png (255 = near a
+//    depth discontinuity, 128 = occluded);
 //  * 2001: left.png, right.png, ground.png = disparity * 8;
 //  * 2014: im0.png, im1.png, disp0GT.pfm (or disp0.pfm), inf = unknown; mask0nocc.png
 //    (255 = non-occluded) and calib.txt's ndisp when present.
@@ -68,14 +69,19 @@ bool list_v2(const fs::path& folder, const std::string& base, std::vector<PairEn
   if (!is_file(folder / "imL.png") || !is_file(folder / "imR.png") || !is_file(folder / "groundtruth.png")) return false;
   PairEntry e = make_entry(kMiddleburyV2, base, folder / "imL.png", folder / "imR.png", folder / "groundtruth.png");
   read_v2_info(required_file((folder / "info.txt").string()), e);
-  if (is_file(folder / "nonocc.png")) e.extra_paths.push_back((folder / "nonocc.png").string());
+  // Both masks are optional: their slots hold "" where the file is missing.
+  for (const char* mask : {"nonocc.png", "disc.png"})
+    e.extra_paths.push_back(is_file(folder / mask) ? (folder / mask).string() : std::string());
   out.push_back(std::move(e));
   return true;
 }
 
 GroundTruthPair read_v2(const PairEntry& entry) {
   GroundTruthPair pair = read_grey_truth(entry);
-  if (!entry.extra_paths.empty()) pair.nonoccluded = read_labels(entry.extra_paths[0]);
+  const std::string& nonocc = entry.extra_paths.at(0);
+  const std::string& disc = entry.extra_paths.at(1);
+  if (!nonocc.empty()) pair.nonoccluded = read_labels(nonocc);
+  if (!disc.empty()) pair.near_discontinuities = read_labels(disc) == 255;
   return pair;
 }
 

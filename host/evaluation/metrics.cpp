@@ -31,43 +31,69 @@ double ratio(std::uint64_t numerator, std::uint64_t denominator) {
   return denominator == 0 ? kNaN : static_cast<double>(numerator) / static_cast<double>(denominator);
 }
 
+// The errors of the known pixels of one region, and what they add up to.
+class RegionErrors {
+ public:
+  void add(float error) {
+    ++pixels_;
+    sum_ += error;
+    for (std::size_t k = 0; k < kBadThresholds.size(); ++k)
+      if (error > kBadThresholds[k]) ++bad_[k];
+  }
+  std::size_t pixels() const { return pixels_; }
+  double mean() const { return ratio(sum_, pixels_); }
+  std::array<double, 4> bad_fractions() const {
+    std::array<double, 4> out{};
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] = ratio(static_cast<double>(bad_[k]), pixels_);
+    return out;
+  }
+
+ private:
+  std::array<std::size_t, 4> bad_{};
+  double sum_ = 0.0;
+  std::size_t pixels_ = 0;
+};
+
+void require_optional_mask(const cv::Mat& mask, const cv::Mat& truth, const char* what) {
+  if (mask.empty()) return;
+  require(mask, CV_8UC1, what);
+  require_same_size(truth, mask, what);
+}
+
+bool in_region(const cv::Mat& mask, int y, int x) { return !mask.empty() && mask.at<unsigned char>(y, x) != 0; }
+
+std::array<double, 4> all_nan() { return {kNaN, kNaN, kNaN, kNaN}; }
+
 }  // namespace
 
-StereoScores score_disparity(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& nonoccluded) {
-  require(truth, CV_32FC1, "the ground-truth disparity");
+StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth) {
+  const cv::Mat& gt_disparity = truth.disparity;
+  require(gt_disparity, CV_32FC1, "the ground-truth disparity");
   require(estimate, CV_32FC1, "the estimated disparity");
-  require_same_size(truth, estimate, "the estimated disparity");
-  require_same_size(truth, nonoccluded, "the non-occlusion mask");
-  if (!nonoccluded.empty()) require(nonoccluded, CV_8UC1, "the non-occlusion mask");
-  std::array<std::size_t, 4> bad_all{}, bad_noc{};
-  double error_all = 0.0, error_noc = 0.0;
-  StereoScores s;
-  for (int y = 0; y < truth.rows; ++y)
-    for (int x = 0; x < truth.cols; ++x) {
-      const float gt = truth.at<float>(y, x);
+  require_same_size(gt_disparity, estimate, "the estimated disparity");
+  require_optional_mask(truth.nonoccluded, gt_disparity, "the non-occlusion mask");
+  require_optional_mask(truth.near_discontinuities, gt_disparity, "the depth-discontinuity mask");
+  RegionErrors all, noc, disc;
+  for (int y = 0; y < gt_disparity.rows; ++y)
+    for (int x = 0; x < gt_disparity.cols; ++x) {
+      const float gt = gt_disparity.at<float>(y, x);
       if (!std::isfinite(gt)) continue;
       const float d = estimate.at<float>(y, x);
       if (!std::isfinite(d)) missing_estimate(x, y);
       const float error = std::abs(d - gt);
-      const bool noc = !nonoccluded.empty() && nonoccluded.at<unsigned char>(y, x) != 0;
-      ++s.pixels_all;
-      error_all += error;
-      if (noc) {
-        ++s.pixels_nonoccluded;
-        error_noc += error;
-      }
-      for (std::size_t k = 0; k < kBadThresholds.size(); ++k)
-        if (error > kBadThresholds[k]) {
-          ++bad_all[k];
-          if (noc) ++bad_noc[k];
-        }
+      all.add(error);
+      if (in_region(truth.nonoccluded, y, x)) noc.add(error);
+      if (in_region(truth.near_discontinuities, y, x)) disc.add(error);
     }
-  for (std::size_t k = 0; k < kBadThresholds.size(); ++k) {
-    s.bad_all[k] = ratio(static_cast<double>(bad_all[k]), s.pixels_all);
-    s.bad_nonoccluded[k] = nonoccluded.empty() ? kNaN : ratio(static_cast<double>(bad_noc[k]), s.pixels_nonoccluded);
-  }
-  s.mae_all = ratio(error_all, s.pixels_all);
-  s.mae_nonoccluded = nonoccluded.empty() ? kNaN : ratio(error_noc, s.pixels_nonoccluded);
+  StereoScores s;
+  s.pixels_all = all.pixels();
+  s.bad_all = all.bad_fractions();
+  s.mae_all = all.mean();
+  s.pixels_nonoccluded = noc.pixels();
+  s.bad_nonoccluded = truth.nonoccluded.empty() ? all_nan() : noc.bad_fractions();
+  s.mae_nonoccluded = truth.nonoccluded.empty() ? kNaN : noc.mean();
+  s.pixels_discontinuities = disc.pixels();
+  s.bad_discontinuities = truth.near_discontinuities.empty() ? all_nan() : disc.bad_fractions();
   return s;
 }
 
@@ -92,8 +118,7 @@ cv::Mat end_point_error(const cv::Mat& estimate, const cv::Mat& truth) {
 
 FlowScores score_flow(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& nonoccluded) {
   const cv::Mat epe = end_point_error(estimate, truth);
-  require_same_size(truth, nonoccluded, "the non-occlusion mask");
-  if (!nonoccluded.empty()) require(nonoccluded, CV_8UC1, "the non-occlusion mask");
+  require_optional_mask(nonoccluded, truth, "the non-occlusion mask");
   FlowScores s;
   double sum_all = 0.0, sum_noc = 0.0;
   for (int y = 0; y < epe.rows; ++y)
@@ -102,7 +127,7 @@ FlowScores score_flow(const cv::Mat& estimate, const cv::Mat& truth, const cv::M
       if (std::isnan(e)) continue;
       ++s.pixels_all;
       sum_all += e;
-      if (!nonoccluded.empty() && nonoccluded.at<unsigned char>(y, x) != 0) {
+      if (in_region(nonoccluded, y, x)) {
         ++s.pixels_nonoccluded;
         sum_noc += e;
       }

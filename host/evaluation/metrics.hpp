@@ -3,7 +3,8 @@
 // ground truth (NaN disparity / flow and kChangeUnknown labels are skipped):
 //  * stereo (Scharstein & Szeliski 2002; KITTI): the fraction of bad pixels, |d - d_gt|
 //    above 1, 2, 3 and 4 px, and the mean absolute error, over non-occluded and over all
-//    known pixels;
+//    known pixels; the bad-pixel fractions also near depth discontinuities, the third
+//    region of the Middlebury v2 table (its disc.png), where window matchers fatten;
 //  * flow (Baker et al. 2011): the end-point error |f - f_gt|, its mean;
 //  * change (the paper's TimeLapse measures): pixel accuracy, and per class (change, no
 //    change) recall and precision with their averages.
@@ -18,17 +19,25 @@ namespace matchboost::evaluation {
 
 inline constexpr std::array<float, 4> kBadThresholds{1.0f, 2.0f, 3.0f, 4.0f};
 
-struct StereoScores {
-  // bad[k]: fraction of pixels with |d - d_gt| > kBadThresholds[k]. The non-occluded
-  // figures are NaN when the dataset has no non-occlusion mask.
-  std::array<double, 4> bad_nonoccluded{}, bad_all{};
-  double mae_nonoccluded = 0.0, mae_all = 0.0;
-  std::size_t pixels_nonoccluded = 0, pixels_all = 0;
+// One stereo pair's ground truth as it is scored: the disparity (CV_32FC1, NaN unknown)
+// and the regions its masks mark (CV_8UC1, non-zero = in the region, of the disparity's
+// size; empty = the dataset does not provide it).
+struct StereoTruth {
+  cv::Mat disparity;
+  cv::Mat nonoccluded;
+  cv::Mat near_discontinuities;  // non-occluded pixels near a depth discontinuity
 };
 
-// estimate, truth: CV_32FC1 disparities of one size; nonoccluded: CV_8UC1 (non-zero =
-// non-occluded) or empty.
-StereoScores score_disparity(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& nonoccluded);
+struct StereoScores {
+  // bad[k]: fraction of pixels with |d - d_gt| > kBadThresholds[k]. A region's figures are
+  // NaN when the dataset has no mask for it.
+  std::array<double, 4> bad_nonoccluded{}, bad_all{}, bad_discontinuities{};
+  double mae_nonoccluded = 0.0, mae_all = 0.0;
+  std::size_t pixels_nonoccluded = 0, pixels_all = 0, pixels_discontinuities = 0;
+};
+
+// estimate: CV_32FC1 disparities of the truth's size.
+StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth);
 
 struct FlowScores {
   double epe_all = 0.0, epe_nonoccluded = 0.0;  // mean end-point error; nonoccluded NaN without a mask
