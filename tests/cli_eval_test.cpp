@@ -106,7 +106,9 @@ TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
   EXPECT_GE(model_bad2, 0.0);
   EXPECT_LE(model_bad2, 1.0);
   EXPECT_NE(json.find("\"summary\":\"mean\",\"method\":\"bm\""), std::string::npos) << json;
-  EXPECT_NE(json.find("\"bad2_noc\":null"), std::string::npos);  // Middlebury 2001 has no mask
+  // Middlebury 2001 has neither mask.
+  EXPECT_NE(json.find("\"bad2_noc\":null"), std::string::npos);
+  EXPECT_NE(json.find("\"bad2_disc\":null"), std::string::npos);
 }
 
 TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
@@ -161,6 +163,10 @@ TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
   for (const char* method : {"model ", "model_lrc ", "sgbm ", "bm "})
     EXPECT_TRUE(std::regex_search(log, std::regex(std::string("\nleft +") + method))) << method << "\n" << log;
   EXPECT_NE(log.find("(32x20;"), std::string::npos) << log;
+  // One truth image without masks: the columns of the masked regions are left out.
+  EXPECT_NE(log.find(" bad2_all%"), std::string::npos) << log;
+  EXPECT_EQ(log.find("_noc%"), std::string::npos) << log;
+  EXPECT_EQ(log.find("_disc%"), std::string::npos) << log;
   EXPECT_EQ(run("stereo " + file("stereo/bull/left.png") + " " + file("stereo/bull/right.png") + " --model " +
                     file("model.mbm") + " --out " + file("out2") + " --fast-cpu --truth " + file("flow/Shift/frame10.png"),
                 &log),

@@ -19,9 +19,14 @@ constexpr int kPairWidth = 28, kMethodWidth = 14, kValueWidth = 9;  // methods u
 
 ScoreTable::ScoreTable(std::string mode, std::vector<ScoreColumn> columns) : mode_(std::move(mode)), columns_(std::move(columns)) {}
 
+std::size_t ScoreTable::shown_columns() const {
+  return static_cast<std::size_t>(std::count_if(columns_.begin(), columns_.end(), [](const ScoreColumn& c) { return c.shown; }));
+}
+
 void ScoreTable::print_header() const {
   std::printf("%-*s %-*s", kPairWidth, "pair", kMethodWidth, "method");
-  for (const ScoreColumn& c : columns_) std::printf(" %*s", kValueWidth, (c.name + (c.percent ? "%" : "")).c_str());
+  for (const ScoreColumn& c : columns_)
+    if (c.shown) std::printf(" %*s", kValueWidth, (c.name + (c.percent ? "%" : "")).c_str());
   std::printf(" %*s\n", kValueWidth, "ms");
   std::fflush(stdout);
 }
@@ -29,6 +34,7 @@ void ScoreTable::print_header() const {
 void ScoreTable::print(const Row& row) const {
   std::printf("%-*s %-*s", kPairWidth, row.pair.c_str(), kMethodWidth, row.method.c_str());
   for (std::size_t i = 0; i < columns_.size(); ++i) {
+    if (!columns_[i].shown) continue;
     const double v = row.values[i];
     if (std::isnan(v)) std::printf(" %*s", kValueWidth, "-");
     else std::printf(" %*.*f", kValueWidth, columns_[i].percent ? 2 : 3, columns_[i].percent ? 100.0 * v : v);
@@ -69,7 +75,7 @@ std::vector<std::string> ScoreTable::methods() const {
 void ScoreTable::add_summary(const std::string& label, const std::string& method, const std::vector<double>& values) {
   if (values.size() != columns_.size()) throw std::logic_error("ScoreTable::add_summary: one value per column expected");
   if (!rule_printed_) {
-    std::printf("%s\n", std::string(kPairWidth + kMethodWidth + 2 + (columns_.size() + 1) * (kValueWidth + 1), '-').c_str());
+    std::printf("%s\n", std::string(kPairWidth + kMethodWidth + 2 + (shown_columns() + 1) * (kValueWidth + 1), '-').c_str());
     rule_printed_ = true;
   }
   rows_.push_back({label, method, values, -1.0, true});
@@ -81,7 +87,8 @@ void ScoreTable::write_json_lines(const std::string& path) const {
   for (const Row& r : rows_) {
     JsonObject o;
     o.add("mode", mode_).add(r.summary ? "summary" : "pair", r.pair).add("method", r.method);
-    for (std::size_t i = 0; i < columns_.size(); ++i) o.add(columns_[i].name, r.values[i]);
+    for (std::size_t i = 0; i < columns_.size(); ++i)
+      if (columns_[i].shown) o.add(columns_[i].name, r.values[i]);
     if (r.milliseconds >= 0) o.add("ms", r.milliseconds);
     text += o.str() + "\n";
   }

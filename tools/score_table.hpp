@@ -10,6 +10,7 @@ namespace matchboost::tools {
 struct ScoreColumn {
   std::string name;      // the header and the JSON key
   bool percent = false;  // a fraction, printed x 100
+  bool shown = true;     // false: kept (rows still give it a value) but neither printed nor written
 };
 
 class ScoreTable {
@@ -37,6 +38,7 @@ class ScoreTable {
     bool summary;
   };
   void print(const Row& row) const;
+  std::size_t shown_columns() const;
 
   std::string mode_;
   std::vector<ScoreColumn> columns_;
