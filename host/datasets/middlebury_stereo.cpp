@@ -78,10 +78,10 @@ bool list_v2(const fs::path& folder, const std::string& base, std::vector<PairEn
 
 GroundTruthPair read_v2(const PairEntry& entry) {
   GroundTruthPair pair = read_grey_truth(entry);
-  const std::string& nonocc = entry.extra_paths.at(0);
-  const std::string& disc = entry.extra_paths.at(1);
-  if (!nonocc.empty()) pair.nonoccluded = read_labels(nonocc);
-  if (!disc.empty()) pair.near_discontinuities = read_labels(disc) == 255;
+  // A slot beyond the list (an entry whose masks were cleared) is a mask not provided.
+  const auto mask_path = [&](std::size_t slot) { return slot < entry.extra_paths.size() ? entry.extra_paths[slot] : std::string(); };
+  if (const std::string nonocc = mask_path(0); !nonocc.empty()) pair.nonoccluded = read_labels(nonocc);
+  if (const std::string disc = mask_path(1); !disc.empty()) pair.near_discontinuities = read_labels(disc) == 255;
   return pair;
 }
 
