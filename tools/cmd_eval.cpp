@@ -210,7 +210,8 @@ int run_eval(std::span<char* const> args) {
   cli::ArgParser parser("eval",
                         "Runs a model on every pair of a dataset folder (any layout of ../shared/data/README.md,\n"
                         "found by walking the folder) and prints the standard error measures per pair and method,\n"
-                        "then their mean. Stereo: bad-1/2/3/4 px rates on non-occluded and on all known pixels, mean\n"
+                        "then their mean. Stereo: bad-1/2/3/4 px rates on non-occluded and on all known pixels (and\n"
+                        "near depth discontinuities, where the dataset marks them: Middlebury v2 disc.png), mean\n"
                         "absolute error, of the unary winner-take-all ('model'; 'model_lrc' with the pixels that\n"
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
                         "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
