@@ -37,10 +37,7 @@ void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::
   const evaluation::StereoTruth truth{datasets::scale_disparity(truth_full, r.first.size()), {}, {}};
   std::printf("\naccuracy against %s (%dx%d; bad-N: |d - d_gt| > N px; holes filled as the KITTI devkit does):\n",
               truth_path.c_str(), truth.disparity.cols, truth.disparity.rows);
-  // One ground-truth image, no masks: only the all-known-pixels columns have values.
-  std::vector<ScoreColumn> columns = stereo_score_columns();
-  for (ScoreColumn& c : columns) c.shown = !c.name.ends_with("_noc") && !c.name.ends_with("_disc");
-  ScoreTable table("stereo", std::move(columns));
+  ScoreTable table("stereo", stereo_score_columns(/*masked_regions=*/false));  // one image, no masks
   table.print_header();
   const std::string pair = std::filesystem::path(r.first_path).stem().string();
   const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.cost};

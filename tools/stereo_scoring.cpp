@@ -17,12 +17,12 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 
 }  // namespace
 
-std::vector<ScoreColumn> stereo_score_columns() {
+std::vector<ScoreColumn> stereo_score_columns(bool masked_regions) {
   std::vector<ScoreColumn> columns;
-  for (const char* region : {"noc", "all", "disc"})
+  for (const std::string region : {"noc", "all", "disc"})
     for (const float t : evaluation::kBadThresholds)
-      columns.push_back({"bad" + std::to_string(static_cast<int>(t)) + "_" + region, true});
-  columns.push_back({"mae_noc", false});
+      columns.push_back({"bad" + std::to_string(static_cast<int>(t)) + "_" + region, true, masked_regions || region == "all"});
+  columns.push_back({"mae_noc", false, masked_regions});
   columns.push_back({"mae_all", false});
   columns.push_back({"density", true});
   return columns;

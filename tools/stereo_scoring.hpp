@@ -15,8 +15,10 @@
 namespace matchboost::tools {
 
 // bad1..4 over non-occluded pixels, all known pixels and those near depth
-// discontinuities, MAE of the first two, density.
-std::vector<ScoreColumn> stereo_score_columns();
+// discontinuities, MAE of the first two, density. Without masked regions (one
+// ground-truth image, no masks) the non-occluded and discontinuity columns are kept
+// but not shown.
+std::vector<ScoreColumn> stereo_score_columns(bool masked_regions = true);
 
 // One row of stereo_score_columns for a raw disparity map (NaN = no estimate).
 std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const evaluation::StereoTruth& truth);
