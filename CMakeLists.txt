@@ -68,6 +68,7 @@ add_library(matchboost_core STATIC
   host/device_cells.cpp
   host/classifier.cpp
   host/disparity.cpp
+  host/compute_path.cpp
   host/matcher.cpp
   host/volume_decisions.cpp
   host/json_writer.cpp

@@ -49,7 +49,8 @@ std::string sidecar_json(const MatchSpec& spec, const OutputSettings& settings, 
          ",\"model_hash\":" + JsonObject::quote(provenance.model_hash) + "," + spec.candidate_json +
          ",\"shape\":" + shape_json(shape) + ",\"dtype\":" + JsonObject::quote(dtype_name(settings.dtype)) +
          ",\"volume_written\":" + (settings.write_volume ? "true" : "false") +
-         ",\"path\":" + JsonObject::quote(evaluation_path_name(provenance.path)) +
+         ",\"path\":" + JsonObject::quote(compute_path_name(provenance.path)) +
+         ",\"path_reason\":" + JsonObject::quote(provenance.path_reason) +
          ",\"value\":\"cost = -H, the negated classifier response; lower is a better match; "
          "NaN where the candidate leaves the second image\"}\n";
 }

@@ -50,7 +50,8 @@ const char* dtype_name(io::NpyDtype dtype);  // "float32", "float16"
 // Where the volume came from, as the sidecar records it.
 struct MatchProvenance {
   std::string left_path, right_path, model_path, model_hash;
-  EvaluationPath path = EvaluationPath::vulkan;
+  ComputePath path = ComputePath::vulkan;
+  std::string path_reason;  // why that path ran (PathChoice::reason)
   double scale = 1.0;  // the images were resized by this before matching
   // The Vulkan device that computed the volume (null on the CPU paths); the CRF runs there too.
   const vk::Context* device = nullptr;

@@ -18,15 +18,6 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-const char* evaluation_path_name(EvaluationPath path) {
-  switch (path) {
-    case EvaluationPath::reference: return "reference";
-    case EvaluationPath::fast_cpu: return "cpu";
-    case EvaluationPath::vulkan: return "vulkan";
-  }
-  return "?";
-}
-
 std::vector<CandidateOffset> stereo_candidates(int d_min, int d_max) {
   if (d_max < d_min) throw std::invalid_argument("stereo candidates: the largest disparity is below the smallest");
   std::vector<CandidateOffset> out;
@@ -67,7 +58,7 @@ void check_candidates_fit(std::span<const CandidateOffset> candidates, int width
 Matcher::Matcher(model::Model model, const MatcherOptions& options)
     : model_(std::move(model)), options_(options), config_(stack_config_to_evaluate(model_)) {
   model::validate(model_);
-  if (options_.path == EvaluationPath::vulkan)
+  if (options_.path == ComputePath::vulkan)
     context_ = std::make_unique<vk::Context>(vk::ContextOptions{options_.device, options_.validation});
 }
 
@@ -85,8 +76,8 @@ PreparedPair Matcher::prepare(const cv::Mat& first, const cv::Mat& second) const
                                 std::to_string(first.rows) + " and " + std::to_string(second.cols) + "x" +
                                 std::to_string(second.rows) + ")");
   const auto start = std::chrono::steady_clock::now();
-  const StackPath stack_path = options_.path == EvaluationPath::vulkan     ? StackPath::device
-                               : options_.path == EvaluationPath::fast_cpu ? StackPath::cpu_fast
+  const StackPath stack_path = options_.path == ComputePath::vulkan     ? StackPath::device
+                               : options_.path == ComputePath::cpu ? StackPath::cpu_fast
                                                                            : StackPath::cpu_reference;
   PreparedPair pair{RepresentationStack(first, config_, stack_path, context_.get()),
                     RepresentationStack(second, config_, stack_path, context_.get()), 0.0};
@@ -106,7 +97,7 @@ std::vector<float> Matcher::cost_volume(const PreparedPair& pair, std::span<cons
                                         const BandProgress& progress, MatchTimings* timings) const {
   if (candidates.empty()) throw std::invalid_argument("matcher: no candidates");
   const RepresentationStack &stack1 = pair.first, &stack2 = pair.second;
-  if ((stack1.path() == StackPath::device) != (options_.path == EvaluationPath::vulkan))
+  if ((stack1.path() == StackPath::device) != (options_.path == ComputePath::vulkan))
     throw std::invalid_argument("matcher: the pair was prepared for another evaluation path");
   if (timings) timings->features_ms = pair.features_ms;
 
@@ -130,7 +121,7 @@ std::vector<float> Matcher::cost_volume(const PreparedPair& pair, std::span<cons
         if (progress) progress(row_begin, row_end);
       },
       context_.get(), 0, 0, nullptr,
-      options_.path == EvaluationPath::fast_cpu ? CpuEvaluation::fast : CpuEvaluation::reference);
+      options_.path == ComputePath::cpu ? CpuEvaluation::fast : CpuEvaluation::reference);
   if (timings) timings->volume_ms = ms_since(start);
   return cost;
 }

@@ -2,6 +2,7 @@
 // One model, one evaluation path, any number of image pairs: the classifier's cost
 // volume of a pair, shared by `matchboost stereo|flow|change`, `eval`, `batch` and
 // training's validation. Loads nothing and writes nothing itself.
+#include "host/compute_path.hpp"
 #include "host/cost_volume.hpp"
 #include "host/model/model.hpp"
 #include "host/representation_stack.hpp"
@@ -16,13 +17,8 @@
 
 namespace matchboost {
 
-// Where the stumps are evaluated: the plain CPU reference, the fast CPU path (bit for
-// bit the same) or a Vulkan device (bit for bit the same again).
-enum class EvaluationPath { reference, fast_cpu, vulkan };
-const char* evaluation_path_name(EvaluationPath path);  // "reference", "cpu", "vulkan"
-
 struct MatcherOptions {
-  EvaluationPath path = EvaluationPath::vulkan;
+  ComputePath path = ComputePath::vulkan;
   std::string device;       // vulkan: as vk::ContextOptions::device ("" = default)
   bool validation = false;  // vulkan: enable the validation layer
 };
@@ -66,7 +62,7 @@ class Matcher {
   Matcher& operator=(const Matcher&) = delete;
 
   const model::Model& model() const { return model_; }
-  EvaluationPath path() const { return options_.path; }
+  ComputePath path() const { return options_.path; }
   const vk::Context* context() const { return context_.get(); }  // null off the Vulkan path
   // The validation layer's messages since the last call (MatcherOptions::validation);
   // empty off the Vulkan path.

@@ -7,9 +7,8 @@
 #
 #   bash scripts/aloe.sh [--full-size] [more `matchboost stereo` options, e.g. --crf]
 #
-# Outputs in out/aloe (out/aloe-full with --full-size). Runs on the first Vulkan GPU;
-# without one (lavapipe only) on the fast CPU path, which is bit-identical and faster
-# than software Vulkan.
+# Outputs in out/aloe (out/aloe-full with --full-size). Runs where `matchboost stereo`
+# runs by default: on a GPU if there is one, else on the fast CPU path.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -38,8 +37,5 @@ done
 check=(--crf-lrc)
 for arg in "$@"; do [[ "$arg" == --no-crf ]] && check=(); done
 
-path=(--fast-cpu)
-if "$binary" devices | grep -Eq '\[(discrete|integrated|virtual),'; then path=(); fi
-
 exec "$binary" stereo "$data/aloeL.jpg" "$data/aloeR.jpg" --model "$model" --out "$out" \
-  --scale "$scale" --max-disparity "$max_disparity" --truth "$data/aloeGT.png" "${path[@]}" "${check[@]}" "$@"
+  --scale "$scale" --max-disparity "$max_disparity" --truth "$data/aloeGT.png" "${check[@]}" "$@"

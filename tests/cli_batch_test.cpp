@@ -71,7 +71,7 @@ class BatchCommand : public testing::TempFolderTest {
 
   std::string batch(const std::string& manifest, const std::string& out) const {
     return std::string(MATCHBOOST_BINARY) + " batch --manifest " + file(manifest) + " --mode stereo --model " +
-           file("model.mbm") + " --out " + file(out) + " --fast-cpu --min-disparity 0 --max-disparity 5";
+           file("model.mbm") + " --out " + file(out) + " --path cpu --min-disparity 0 --max-disparity 5";
   }
 
   // Runs a shell command line; returns its wait status, output in `output`.
@@ -230,7 +230,7 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
   }
   std::ofstream(folder() / "data" / "ThirdSize" / "Scene2" / "view5.png") << "not an image";
   const std::string options = " --mode stereo --model " + file("model.mbm") +
-                              " --fast-cpu --max-disparity 3 --scale 0.5 --crf --crf-iterations 1";
+                              " --path cpu --max-disparity 3 --scale 0.5 --crf --crf-iterations 1";
   const std::string batch_dataset = std::string(MATCHBOOST_BINARY) + " batch --dataset " + file("data") + options;
   std::string log;
   EXPECT_EQ(exit_code(shell(batch_dataset + " --out " + file("ds"), &log)), 1) << log;  // Scene2 failed
@@ -269,6 +269,40 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
   EXPECT_NE(log.find("2 done, 0 skipped, 1 failed"), std::string::npos) << log;
   EXPECT_NE(read_text(file("ds/ThirdSize_Scene0/done.json")).find("\"left_right_check\":true"), std::string::npos);
   EXPECT_TRUE(fs::exists(file("ds/ThirdSize_Scene0/disparity_crf_lrc.pfm")));
+}
+
+// batch --mode flow --crf writes what `matchboost flow --crf` writes for the same pair
+// (it stopped with "the CRF is for stereo" before).
+TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {
+  std::ofstream(file("one.txt")) << "l0.png r0.png pair0\n";
+  const std::string options = " --model " + file("model.mbm") + " --path cpu --flow-range 1 --crf --crf-iterations 1";
+  std::string log;
+  ASSERT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " batch --manifest " + file("one.txt") + " --mode flow" +
+                                options + " --out " + file("batch"),
+                            &log)),
+            0)
+      << log;
+  ASSERT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " flow " + file("l0.png") + " " + file("r0.png") + options +
+                                " --out " + file("single"),
+                            &log)),
+            0)
+      << log;
+  std::map<std::string, std::string> batch_pair = output_files(file("batch/pair0"));
+  EXPECT_NE(read_text(file("batch/pair0/done.json")).find("flow_crf.flo"), std::string::npos);
+  batch_pair.erase("done.json");
+  EXPECT_EQ(batch_pair.size(), 7u);  // the five flow outputs and the CRF's two
+  EXPECT_TRUE(batch_pair.count("flow_crf.flo") == 1 && batch_pair.count("preview_crf.png") == 1);
+  // The sidecar names the images by the manifest's paths, which are the same files.
+  batch_pair.erase("cost.json");
+  std::map<std::string, std::string> single = output_files(file("single"));
+  single.erase("cost.json");
+  EXPECT_TRUE(batch_pair == single);
+  EXPECT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " batch --manifest " + file("one.txt") + " --mode change" +
+                                " --model " + file("model.mbm") + " --crf --out " + file("change"),
+                            &log)),
+            2)
+      << log;
+  EXPECT_NE(log.find("--crf is for --mode stereo or flow"), std::string::npos) << log;
 }
 
 TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {

@@ -93,7 +93,7 @@ class EvalCommand : public testing::TempFolderTest {
 TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
   std::string log;
   ASSERT_EQ(run("eval --mode stereo --data " + file("stereo") + " --model " + file("model.mbm") +
-                    " --fast-cpu --baselines --json " + file("stereo.jsonl"),
+                    " --path cpu --baselines --json " + file("stereo.jsonl"),
                 &log),
             0)
       << log;
@@ -114,7 +114,7 @@ TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
 TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
   std::string log;
   ASSERT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") +
-                    " --fast-cpu --baselines --flow-range 4 --crf --crf-iterations 2 --json " + file("flow.jsonl"),
+                    " --path cpu --baselines --flow-range 4 --crf --crf-iterations 2 --json " + file("flow.jsonl"),
                 &log),
             0)
       << log;
@@ -125,12 +125,12 @@ TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
   EXPECT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") + " --crf --crf-planarity on", &log), 2);
   EXPECT_NE(log.find("local planes are for stereo disparities, not flow vectors"), std::string::npos) << log;
 
-  EXPECT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") + " --fast-cpu --baselines",
+  EXPECT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") + " --path cpu --baselines",
                 &log),
             2);
   EXPECT_NE(log.find("needs --baseline-train DIR"), std::string::npos) << log;
   ASSERT_EQ(run("eval --mode change --data " + file("change/eval") + " --model " + file("model.mbm") +
-                    " --fast-cpu --baselines --baseline-train " + file("change/train") + " --json " + file("change.jsonl"),
+                    " --path cpu --baselines --baseline-train " + file("change/train") + " --json " + file("change.jsonl"),
                 &log),
             0)
       << log;
@@ -154,7 +154,7 @@ TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
   std::string log;
   // Ground truth at full size in pixels x 8 (--truth-scale 8); matched at half size.
   ASSERT_EQ(run("stereo " + file("stereo/bull/left.png") + " " + file("stereo/bull/right.png") + " --model " +
-                    file("model.mbm") + " --out " + file("out") + " --fast-cpu --scale 0.5 --max-disparity 7 --truth " +
+                    file("model.mbm") + " --out " + file("out") + " --path cpu --scale 0.5 --max-disparity 7 --truth " +
                     file("stereo/bull/ground.png") + " --truth-scale 8",
                 &log),
             0)
@@ -168,7 +168,7 @@ TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
   EXPECT_EQ(log.find("_noc%"), std::string::npos) << log;
   EXPECT_EQ(log.find("_disc%"), std::string::npos) << log;
   EXPECT_EQ(run("stereo " + file("stereo/bull/left.png") + " " + file("stereo/bull/right.png") + " --model " +
-                    file("model.mbm") + " --out " + file("out2") + " --fast-cpu --truth " + file("flow/Shift/frame10.png"),
+                    file("model.mbm") + " --out " + file("out2") + " --path cpu --truth " + file("flow/Shift/frame10.png"),
                 &log),
             1);
   EXPECT_NE(log.find("frame10.png: a colour label image whose channels differ"), std::string::npos) << log;

@@ -1,6 +1,7 @@
 // End to end: `matchboost stereo`, `flow` and `change` on a small generated pair with a
 // seeded random model, run as a user runs them, and their outputs read back.
 
+#include "host/compute_path.hpp"
 #include "host/io/flo.hpp"
 #include "host/io/kitti_png.hpp"
 #include "host/io/npy.hpp"
@@ -20,6 +21,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace matchboost {
 namespace {
@@ -51,14 +54,23 @@ class MatchCommand : public testing::TempFolderTest {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
 
+  static std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
   static constexpr int kWidth = 41, kHeight = 27;
 };
 
 TEST_F(MatchCommand, StereoWritesEveryOutput) {
-  for (const char* path_flag : {"--cpu", "--fast-cpu", ""}) {
+  const std::vector<std::string> path_flags = {"--path reference", "--path cpu", "--device lavapipe", ""};
+  for (std::size_t i = 0; i < path_flags.size(); ++i) {
+    const std::string& path_flag = path_flags[i];
     SCOPED_TRACE(path_flag);
     std::string log;
-    const std::string out = file(std::string("stereo") + path_flag);
+    const std::string out = file("stereo" + std::to_string(i));
     ASSERT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
                       out + " --min-disparity -1 --max-disparity 5 " + path_flag,
                   &log),
@@ -91,14 +103,51 @@ TEST_F(MatchCommand, StereoWritesEveryOutput) {
   }
 }
 
-TEST_F(MatchCommand, FastCpuVolumeIsTheReferenceVolume) {
+// Every path writes the same bytes: the volume (NaNs included), the disparities, the
+// masks and the previews; only cost.json's provenance says which ran. Without path
+// options the run takes the default rule's path and says so.
+TEST_F(MatchCommand, EveryPathWritesTheSameBytes) {
   const std::string common = "stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
-                             " --min-disparity 0 --max-disparity 4 --out ";
-  ASSERT_EQ(run(common + file("ref") + " --cpu"), 0);
-  ASSERT_EQ(run(common + file("fast") + " --fast-cpu"), 0);
-  const io::NpyArray a = io::read_npy(file("ref/cost.npy")), b = io::read_npy(file("fast/cost.npy"));
-  ASSERT_EQ(a.values.size(), b.values.size());
-  EXPECT_EQ(std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(float)), 0);  // NaNs included
+                             " --min-disparity 0 --max-disparity 4 --crf-iterations 2 --out ";
+  const std::vector<std::pair<std::string, std::string>> runs = {
+      {"ref", " --path reference"}, {"cpu", " --path cpu"}, {"lavapipe", " --device lavapipe"}, {"default", ""}};
+  std::string log;
+  for (const auto& [name, flags] : runs) ASSERT_EQ(run(common + file(name) + flags, &log), 0) << name << ": " << log;
+
+  const PathChoice expected = choose_compute_path({});
+  EXPECT_NE(log.find("stereo: path " + std::string(compute_path_name(expected.path)) + " (" + expected.reason + ")"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(read_text(file("default/cost.json")).find("\"path_reason\":\"" + expected.reason + "\""), std::string::npos);
+  EXPECT_NE(read_text(file("lavapipe/cost.json")).find("\"path\":\"vulkan\""), std::string::npos);
+  EXPECT_NE(read_text(file("cpu/cost.json")).find("\"path\":\"cpu\""), std::string::npos);
+
+  // The CRF runs where the volume was computed, and on a device it is not exact
+  // (host/crf/device_mean_field.hpp): its files are compared between the CPU paths.
+  const std::vector<std::string> volume_outputs = {"cost.npy", "disparity.pfm", "disparity.png", "valid.png", "preview.png"};
+  const std::vector<std::string> crf_outputs = {"disparity_crf.pfm", "confidence.png", "preview_crf.png"};
+  for (const auto& [name, flags] : runs) {
+    const bool on_cpu = name == "cpu" || (name == "default" && expected.path != ComputePath::vulkan);
+    std::vector<std::string> compared = volume_outputs;
+    if (on_cpu) compared.insert(compared.end(), crf_outputs.begin(), crf_outputs.end());
+    for (const std::string& output : compared) {
+      SCOPED_TRACE(name + "/" + output);
+      const std::string bytes = read_text(file(name + "/" + output));
+      EXPECT_FALSE(bytes.empty());
+      EXPECT_TRUE(bytes == read_text(file("ref/" + output)));
+    }
+  }
+}
+
+TEST_F(MatchCommand, APathThatContradictsItsDeviceIsAUsageError) {
+  const std::string pair = "stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
+                           " --out " + file("bad");
+  std::string log;
+  EXPECT_EQ(run(pair + " --path cpu --device lavapipe", &log), 2);
+  EXPECT_NE(log.find("the cpu path runs on the CPU"), std::string::npos) << log;
+  EXPECT_EQ(run(pair + " --path fast", &log), 2);
+  EXPECT_NE(log.find("--path is auto, reference, cpu or vulkan, got 'fast'"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(file("bad/cost.npy")));
 }
 
 TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
@@ -119,7 +168,7 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   // Regularised over the 5 x 5 candidate vectors: every vector lies within their range
   // (the winner refined by at most half a step, and only between two neighbours).
   ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
-                    file("flow_crf") + " --flow-range 2 --fast-cpu --no-volume --crf --crf-iterations 2",
+                    file("flow_crf") + " --flow-range 2 --path cpu --no-volume --crf --crf-iterations 2",
                 &log),
             0)
       << log;
@@ -149,7 +198,7 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
 
 TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   const std::string common = "stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
-                             " --fast-cpu --no-volume --min-disparity 0 --max-disparity 5 --out ";
+                             " --path cpu --no-volume --min-disparity 0 --max-disparity 5 --out ";
   std::string log;
   ASSERT_EQ(run(common + file("plain") + " --no-crf", &log), 0) << log;
   EXPECT_FALSE(fs::exists(file("plain/disparity_crf.pfm")));
@@ -180,7 +229,7 @@ TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
   EXPECT_EQ(io::read_image_unchanged(file("crf/preview_crf.png")).type(), CV_8UC3);
   // The Vulkan evaluation path runs the CRF on its device too, the right view's as well.
   std::string device_command = common + file("crf_vulkan") + " --crf --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc";
-  device_command.erase(device_command.find(" --fast-cpu"), std::string(" --fast-cpu").size());
+  device_command.replace(device_command.find(" --path cpu"), std::string(" --path cpu").size(), " --device lavapipe");
   ASSERT_EQ(run(device_command, &log), 0) << log;
   EXPECT_NE(log.find("CRF (vulkan): 2 mean-field iterations"), std::string::npos) << log;
   EXPECT_EQ(io::read_pfm(file("crf_vulkan/disparity_crf.pfm")).size(), cv::Size(kWidth, kHeight));
@@ -190,7 +239,7 @@ TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {
 TEST_F(MatchCommand, StereoCrfLeftRightCheckKeepsOnlyConfirmedCrfDisparities) {
   std::string log;
   ASSERT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
-                    " --fast-cpu --no-volume --max-disparity 5 --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc --out " +
+                    " --path cpu --no-volume --max-disparity 5 --crf-iterations 2 --crf-sigma-loc 3 --crf-lrc --out " +
                     file("lrc"),
                 &log),
             0)
@@ -209,7 +258,7 @@ TEST_F(MatchCommand, StereoCrfLeftRightCheckKeepsOnlyConfirmedCrfDisparities) {
   EXPECT_GT(kept, 0);
   // Without it, no such file; without the CRF, a usage error.
   ASSERT_EQ(run("stereo " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") +
-                    " --fast-cpu --no-volume --max-disparity 5 --crf-iterations 1 --out " + file("nolrc"),
+                    " --path cpu --no-volume --max-disparity 5 --crf-iterations 1 --out " + file("nolrc"),
                 &log),
             0)
       << log;
@@ -248,7 +297,7 @@ TEST_F(MatchCommand, BadInputFailsClearlyAndWritesNothing) {
 
 TEST_F(MatchCommand, AnUnknownChoiceIsAUsageErrorListingTheChoices) {
   const std::string pair = file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
-                           file("bad") + " --cpu";
+                           file("bad") + " --path reference";
   std::string log;
   EXPECT_EQ(run("stereo " + pair + " --volume-dtype float64", &log), 2);
   EXPECT_NE(log.find("stereo: --volume-dtype is float32 or float16, got 'float64'"), std::string::npos) << log;

@@ -51,7 +51,7 @@ TEST(HardNegatives, AreTheBestScoringWrongDisparitiesOfTheReferenceCostVolume) {
     }
 
   // Each pixel's mined disparities cost no more than any admissible one left out.
-  const Matcher reference(model, {EvaluationPath::reference, "", false});
+  const Matcher reference(model, {ComputePath::reference, "", false});
   for (std::uint32_t p = 0; p < pairs.size(); ++p) {
     const int range = p == 0 ? 10 : 14, candidates = range + 1, width = pairs[p].first.cols;
     const std::vector<float> cost = reference.cost_volume(pairs[p].first, pairs[p].second, stereo_candidates(0, range));

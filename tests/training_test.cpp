@@ -316,7 +316,7 @@ TEST(Checkpoint, CorruptedFilesAreRejected) {
 
 // Fraction of pixels whose winner-take-all disparity is within 1 px of the truth.
 double accuracy(const model::Model& m, const datasets::GroundTruthPair& p, int d_max) {
-  const Matcher matcher(m, {EvaluationPath::fast_cpu, "", false});
+  const Matcher matcher(m, {ComputePath::cpu, "", false});
   const std::vector<float> cost = matcher.cost_volume(p.first, p.second, stereo_candidates(0, d_max));
   const cv::Mat d = winner_take_all({p.first.cols, p.first.rows, d_max + 1, 0, cost});
   int good = 0, known = 0;

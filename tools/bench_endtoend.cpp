@@ -35,7 +35,7 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
 
   std::vector<BenchRow> rows;
   std::vector<float> reference;
-  for (const EvaluationPath path : {EvaluationPath::reference, EvaluationPath::fast_cpu, EvaluationPath::vulkan}) {
+  for (const ComputePath path : {ComputePath::reference, ComputePath::cpu, ComputePath::vulkan}) {
     const Matcher matcher(m, {path, options.device, options.validation});  // set-up not timed
     const auto t0 = std::chrono::steady_clock::now();
     const PreparedPair pair = matcher.prepare(left, right);
@@ -49,15 +49,15 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
       throw std::runtime_error("end to end: " + std::to_string(messages.size()) +
                                " Vulkan validation message(s); first: " + messages.front());
 
-    if (path == EvaluationPath::reference) reference = cost;
-    if (path == EvaluationPath::fast_cpu && !same_bits(cost, reference))
+    if (path == ComputePath::reference) reference = cost;
+    if (path == ComputePath::cpu && !same_bits(cost, reference))
       throw std::runtime_error("end to end: the fast CPU volume differs from the reference");
-    if (path == EvaluationPath::vulkan) {
+    if (path == ComputePath::vulkan) {
       // The device's soft assignments may differ from the CPU's at near-ties, so its volume
       // is checked against the reference on its own integral images.
       const PreparedPair on_cpu{RepresentationStack::from_integrals(pair.first),
                                 RepresentationStack::from_integrals(pair.second), 0.0};
-      const Matcher on_cpu_matcher(m, {EvaluationPath::fast_cpu, "", false});
+      const Matcher on_cpu_matcher(m, {ComputePath::cpu, "", false});
       if (!same_bits(cost, on_cpu_matcher.cost_volume(on_cpu, candidates)))
         throw std::runtime_error("end to end: the Vulkan volume differs from the reference on its integral images");
     }
@@ -67,7 +67,7 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
                               ",\"stumps\":" + std::to_string(options.stumps) +
                               ",\"features_ms\":" + std::to_string(features_ms) +
                               ",\"volume_ms\":" + std::to_string(volume_ms) + ",\"wta_ms\":" + std::to_string(wta_ms);
-    rows.push_back({"endtoend", variant, evaluation_path_name(path), ms_between(t0, t3), pixels, 0.0, extra,
+    rows.push_back({"endtoend", variant, compute_path_name(path), ms_between(t0, t3), pixels, 0.0, extra,
                     pixel_candidates, pixel_candidates * options.stumps});
   }
   return rows;

@@ -27,11 +27,12 @@ namespace {
 constexpr int kMostCountedFailures = 100;
 constexpr int kBatchStopped = 101;
 
+// --devices' entries; empty without it.
 std::vector<std::string> device_list(const cli::ArgParser& parser) {
   if (parser.is_set("devices") && parser.is_set("device"))
     throw cli::UsageError("batch: give --device or --devices, not both");
-  if (!parser.is_set("devices")) return {parser.get("device")};
   std::vector<std::string> devices;
+  if (!parser.is_set("devices")) return devices;
   for (std::string& device : cli::split_commas(parser.get("devices"))) {
     if (device.empty()) throw cli::UsageError("batch: --devices has an empty entry in '" + parser.get("devices") + "'");
     devices.push_back(std::move(device));
@@ -87,7 +88,7 @@ int run_batch(std::span<char* const> args) {
   add_crf_options(parser, false);
   parser.option("shard", "K/N", "", "take every N-th pair starting at K (0 <= K < N)");
   parser.option("shard-count", "N", "", "number of shards of a Kubernetes Indexed Job (its spec.completions)");
-  cli::add_device_option(parser);
+  add_path_options(parser);
   parser.option("devices", "LIST", "", "Vulkan devices, comma-separated (as --device takes them): one worker each");
   parser.option("prefetch", "N", "1", "pairs prepared ahead of the one being evaluated, per worker (0: no overlap)");
   parser.option("prepare-threads", "N", "1", "per worker: pairs prepared at the same time (CPU stages that run serially)");
@@ -110,10 +111,10 @@ int run_batch(std::span<char* const> args) {
   options.output.crf_left_right_check = crf.left_right_check;
   options.scale = parser.get_double("scale");
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
-  options.path = evaluation_path_from_options(parser, "batch");
-  options.devices = device_list(parser);
-  if (options.path != EvaluationPath::vulkan && parser.is_set("devices"))
-    throw cli::UsageError("batch: --devices picks Vulkan devices; --cpu and --fast-cpu run one CPU worker");
+  const PathChoice path = choose_and_announce_path(path_request_from_options(parser, device_list(parser)), "batch");
+  options.path = path.path;
+  options.path_reason = path.reason;
+  if (!path.devices.empty()) options.devices = path.devices;
   options.prefetch = parser.get_int("prefetch");
   if (options.prefetch < 0) throw cli::UsageError("batch: --prefetch must be >= 0");
   options.prepare_threads = parser.get_int("prepare-threads");
@@ -141,7 +142,7 @@ int run_batch(std::span<char* const> args) {
     }
     std::printf("batch: shard %s (%s) of %zu pairs from %s, mode %s, %s path\n", options.shard.label().c_str(),
                 options.shard.source.c_str(), options.pairs.size(), dataset.empty() ? manifest.c_str() : dataset.c_str(),
-                options.spec.mode.c_str(), evaluation_path_name(options.path));
+                options.spec.mode.c_str(), compute_path_name(options.path));
     std::fflush(stdout);
     const batch::BatchTotals totals = batch::run_batch(options);
     return std::min(totals.failed, kMostCountedFailures);

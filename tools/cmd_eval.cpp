@@ -12,8 +12,9 @@
 #include "host/volume_decisions.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/mode_option.hpp"
 #include "tools/crf_options.hpp"
+#include "tools/matching.hpp"
+#include "tools/mode_option.hpp"
 #include "tools/score_table.hpp"
 #include "tools/stereo_scoring.hpp"
 
@@ -226,9 +227,7 @@ int run_eval(std::span<char* const> args) {
   parser.option("scale", "F", "1", "resize images and ground truth by F (disparities and flow times F)");
   parser.flag("baselines", "also run and score the OpenCV baselines on the same pairs");
   parser.option("baseline-train", "DIR", "", "change --baselines: training pairs the colour-difference threshold is chosen on");
-  parser.flag("cpu", "evaluate on the CPU reference instead of the Vulkan device");
-  parser.flag("fast-cpu", "evaluate on the fast CPU path (bit-identical to the reference)");
-  cli::add_device_option(parser);
+  add_path_options(parser);
   parser.option("max-disparity", "D", "auto",
                 "largest disparity at the --scale size; auto: the dataset's (middlebury_v2 info.txt, 2014 ndisp)\n"
                 "scaled, else ceil(largest ground truth) + 8");
@@ -257,18 +256,16 @@ int run_eval(std::span<char* const> args) {
   const CrfSelection crf = crf_on_request(parser, parser.get("mode"));
   s.crf = crf.params;
   s.crf_left_right_check = crf.left_right_check;
-  if (parser.is_set("cpu") && parser.is_set("fast-cpu")) throw cli::UsageError("eval: --cpu and --fast-cpu exclude each other");
 
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);
+  const PathChoice path = choose_and_announce_path(path_request_from_options(parser), "eval");
   MatcherOptions options;
-  options.path = parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
-                 : parser.is_set("cpu")    ? EvaluationPath::reference
-                                           : EvaluationPath::vulkan;
-  options.device = parser.get("device");
+  options.path = path.path;
+  if (!path.devices.empty()) options.device = path.devices.front();
   const Matcher matcher(model::load_model(parser.get("model")), options);
   std::printf("eval: %zu %s pairs in %s, model %s (%zu stumps), path %s, scale %g\n", entries.size(),
               parser.get("mode").c_str(), s.data.c_str(), parser.get("model").c_str(), matcher.model().stumps.size(),
-              evaluation_path_name(options.path), s.scale);
+              compute_path_name(options.path), s.scale);
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
 
   Evaluation evaluation(s, matcher);

@@ -23,7 +23,7 @@ void add_pair_options(cli::ArgParser& parser) {
   parser.positional("RIGHT", "second image (stereo: right; flow: frame t+1; change: after)");
   add_model_and_output_options(parser);
   add_scale_option(parser);
-  cli::add_device_option(parser);
+  add_path_options(parser);
 }
 
 // The accuracy rows of `stereo --truth`: the truth is at the inputs' full size and is

@@ -35,9 +35,16 @@ void add_model_and_output_options(cli::ArgParser& parser) {
   parser.option("model", "FILE", "", "classifier model (required; see assets/README.md)");
   parser.option("out", "DIR", "", "output folder, created if missing (required)");
   parser.option("volume-dtype", "float32|float16", "float32", "element type of cost.npy");
-  parser.flag("cpu", "evaluate on the CPU reference instead of the Vulkan device");
-  parser.flag("fast-cpu", "evaluate on the fast CPU path (bit-identical to the reference)");
   parser.flag("no-volume", "do not write cost.npy (only the derived outputs)");
+}
+
+void add_path_options(cli::ArgParser& parser) {
+  parser.option("path", "auto|reference|cpu|vulkan", "auto",
+                "where the kernels run, each bit for bit the same: the plain CPU reference, the fast CPU\n"
+                "path, or Vulkan; auto: Vulkan on a GPU if there is one, else cpu (lavapipe, software\n"
+                "Vulkan, only when named: --device lavapipe)");
+  parser.option("device", "N|NAME", "",
+                "Vulkan device: index (`matchboost devices`), name substring, or lavapipe; implies --path vulkan");
 }
 
 void add_stereo_range_options(cli::ArgParser& parser) {
@@ -66,12 +73,30 @@ MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mod
   throw cli::UsageError(parser.command() + ": --mode is stereo, flow or change, got '" + mode + "'");
 }
 
-EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const std::string& command) {
-  if (parser.is_set("cpu") && parser.is_set("fast-cpu"))
-    throw cli::UsageError(command + ": --cpu and --fast-cpu exclude each other");
-  return parser.is_set("fast-cpu") ? EvaluationPath::fast_cpu
-         : parser.is_set("cpu")    ? EvaluationPath::reference
-                                   : EvaluationPath::vulkan;
+PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<std::string> devices) {
+  PathRequest request;
+  if (const std::string& name = parser.get("path"); name != "auto") {
+    request.path = compute_path_named(name);
+    if (!request.path)
+      throw cli::UsageError(parser.command() + ": --path is auto, reference, cpu or vulkan, got '" + name + "'");
+  }
+  if (!devices.empty())
+    request.devices = std::move(devices);
+  else if (parser.is_set("device"))
+    request.devices = {parser.get("device")};
+  return request;
+}
+
+PathChoice choose_and_announce_path(const PathRequest& request, const std::string& command) {
+  PathChoice choice;
+  try {
+    choice = choose_compute_path(request);
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(command + ": " + e.what() + " (--device goes with --path vulkan)");
+  }
+  std::printf("%s: path %s (%s)\n", command.c_str(), compute_path_name(choice.path), choice.reason.c_str());
+  std::fflush(stdout);
+  return choice;
 }
 
 OutputSettings output_settings_from_options(const cli::ArgParser& parser) {
@@ -97,10 +122,11 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
   const std::string out_dir = required_option(parser, mode, "out", "DIR");
   const double scale = parser.get_double("scale");
   if (!(scale > 0.0)) throw cli::UsageError(mode + ": --scale must be positive");
-  MatcherOptions options;
-  options.path = evaluation_path_from_options(parser, mode);
-  options.device = parser.get("device");
   const std::string left_path = parser.positional_value(0), right_path = parser.positional_value(1);
+  const PathChoice path = choose_and_announce_path(path_request_from_options(parser), mode);
+  MatcherOptions options;
+  options.path = path.path;
+  if (!path.devices.empty()) options.device = path.devices.front();
 
   StageClock clock;
   std::printf("%s: %s %s\n", mode.c_str(), left_path.c_str(), right_path.c_str());
@@ -138,8 +164,8 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
 
   const std::string summary =
       write_match_outputs(out_dir, spec, settings,
-                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, scale,
-                           matcher.context()},
+                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, path.reason,
+                           scale, matcher.context()},
                           left, right, cost);
   clock.lap("outputs");  // the disparity, validation and, with --crf, the mean field, then the files
   std::printf("%s: %s; outputs in %s\n", mode.c_str(), summary.c_str(), out_dir.c_str());

@@ -15,16 +15,22 @@
 
 namespace matchboost::tools {
 
-// --model, --out, --volume-dtype, --cpu, --fast-cpu, --no-volume.
+// --model, --out, --volume-dtype, --no-volume.
 void add_model_and_output_options(cli::ArgParser& parser);
+// --path and --device: where the kernels run (host/compute_path.hpp).
+void add_path_options(cli::ArgParser& parser);
 // --min-disparity, --max-disparity / --flow-range, --flow-stride.
 void add_stereo_range_options(cli::ArgParser& parser);
 void add_flow_range_options(cli::ArgParser& parser);
 
 // The spec of `mode` from the range options (UsageError for a bad range or mode).
 MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mode);
-// --cpu / --fast-cpu / neither (UsageError when both are given).
-EvaluationPath evaluation_path_from_options(const cli::ArgParser& parser, const std::string& command);
+// What --path and --device ask for (UsageError for an unknown path); `devices`, when
+// not empty, replaces --device's one selector (batch --devices).
+PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<std::string> devices = {});
+// The request resolved by the default rule, announced in one line ("path: cpu (why)");
+// UsageError when it contradicts itself.
+PathChoice choose_and_announce_path(const PathRequest& request, const std::string& command);
 // --volume-dtype and --no-volume (UsageError for an unknown dtype).
 OutputSettings output_settings_from_options(const cli::ArgParser& parser);
 // --model and --out, both required (UsageError).

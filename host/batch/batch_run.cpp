@@ -156,7 +156,7 @@ class BatchRun {
     r.line = job.pair->line;
     r.name = job.pair->name;
     r.worker = worker;
-    r.device = matcher.context() ? matcher.context()->info().name : evaluation_path_name(matcher.path());
+    r.device = matcher.context() ? matcher.context()->info().name : compute_path_name(matcher.path());
 
     auto start = std::chrono::steady_clock::now();
     const std::string not_done = why_not_done(folder_of(*job.pair), job.pair->name, job.settings, output_names_);
@@ -228,7 +228,7 @@ class BatchRun {
     clear_pair_folder(folder, every_output_name());
     write_match_outputs(folder, options_.spec, options_.output,
                         {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
-                         options_.scale, matcher.context()},
+                         options_.path_reason, options_.scale, matcher.context()},
                         job.first, job.second, cost);
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }
@@ -296,7 +296,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add_raw("range", "{" + options.spec.candidate_json + "}")
       .add("dtype", dtype_name(options.output.dtype))
       .add("volume", options.output.write_volume)
-      .add("path", evaluation_path_name(options.path))
+      .add("path", compute_path_name(options.path))
       .add_exact("scale", options.scale)
       .add_raw("crf", crf_settings_json(options.output))
       .str();
@@ -305,7 +305,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
 BatchTotals run_batch(const BatchOptions& options) {
   if (options.devices.empty()) throw std::invalid_argument("batch: no devices");
   if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
-  if (options.output.crf && options.spec.mode != "stereo") throw std::invalid_argument("batch: the CRF is for stereo");
+  if (options.output.crf && options.spec.mode == "change") throw std::invalid_argument("batch: the CRF is for stereo and flow");
   datasets::scaled_size(cv::Size(1, 1), options.scale);  // std::invalid_argument unless finite and positive
   for (const ManifestPair& pair : options.pairs)
     if (pair.name == kLogFolderName)
@@ -319,7 +319,7 @@ BatchTotals run_batch(const BatchOptions& options) {
   const std::string model_hash = model::model_hash(model);
   // One matcher (model copy, device context) per worker, set up once for the batch.
   std::vector<std::unique_ptr<Matcher>> matchers;
-  const std::size_t workers = options.path == EvaluationPath::vulkan ? options.devices.size() : 1;
+  const std::size_t workers = options.path == ComputePath::vulkan ? options.devices.size() : 1;
   for (std::size_t w = 0; w < workers; ++w) {
     MatcherOptions m;
     m.path = options.path;
@@ -342,7 +342,7 @@ BatchTotals run_batch(const BatchOptions& options) {
   std::string devices = "[";
   for (const std::unique_ptr<Matcher>& m : matchers) {
     if (devices.size() > 1) devices += ',';
-    devices += JsonObject::quote(m->context() ? m->context()->info().describe() : evaluation_path_name(m->path()));
+    devices += JsonObject::quote(m->context() ? m->context()->info().describe() : compute_path_name(m->path()));
   }
   devices += "]";
   reporter.start(JsonObject()
@@ -354,7 +354,8 @@ BatchTotals run_batch(const BatchOptions& options) {
                      .add("mode", options.spec.mode)
                      .add("scale", options.scale)
                      .add("crf", options.output.crf.has_value())
-                     .add("path", evaluation_path_name(options.path))
+                     .add("path", compute_path_name(options.path))
+                     .add("path_reason", options.path_reason)
                      .add("model", options.model_path)
                      .add("model_hash", model_hash)
                      .add("out", options.out_dir)

@@ -34,11 +34,12 @@ struct BatchOptions {
   std::string position_label = "line";
   Shard shard;
   MatchSpec spec;
-  OutputSettings output;     // with a CRF: stereo only
+  OutputSettings output;     // with a CRF: stereo or flow
   double scale = 1.0;        // both images resized by this before matching (datasets::scaled_size)
   std::string model_path;
   std::string out_dir;
-  EvaluationPath path = EvaluationPath::vulkan;
+  ComputePath path = ComputePath::vulkan;
+  std::string path_reason;               // why that path runs (PathChoice::reason), for the log and cost.json
   std::vector<std::string> devices{""};  // Vulkan: one worker per entry (vk::ContextOptions::device)
   bool validation = false;
   int prefetch = 1;                      // pairs prepared ahead per worker; 0 = one stage after the other

@@ -99,7 +99,8 @@ DeviceInfo read_info(VkPhysicalDevice physical) {
     with_driver.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
     with_driver.pNext = &driver;
     vkGetPhysicalDeviceProperties2(physical, &with_driver);
-    if (driver.driverID == VK_DRIVER_ID_MESA_LLVMPIPE) info.max_shader_loop_iterations = 65535;
+    info.driver_id = driver.driverID;
+    if (info.is_lavapipe()) info.max_shader_loop_iterations = 65535;
   }
 
   const std::uint32_t family = compute_queue_family(physical);
@@ -151,6 +152,8 @@ VkInstance create_instance(bool validation) {
   return instance;
 }
 
+}  // namespace
+
 std::size_t choose_device(const std::vector<DeviceInfo>& infos, const std::string& selector) {
   if (infos.empty()) throw std::runtime_error("no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
   if (selector.empty()) {
@@ -167,11 +170,11 @@ std::size_t choose_device(const std::vector<DeviceInfo>& infos, const std::strin
     return index;
   }
   for (std::size_t i = 0; i < infos.size(); ++i)
-    if (lower(infos[i].name).find(lower(selector)) != std::string::npos) return i;
+    if ((lower(selector) == "lavapipe" && infos[i].is_lavapipe()) ||
+        lower(infos[i].name).find(lower(selector)) != std::string::npos)
+      return i;
   throw std::runtime_error("--device " + selector + ": no Vulkan device name contains it (see `matchboost devices`)");
 }
-
-}  // namespace
 
 std::string DeviceInfo::describe() const {
   std::ostringstream s;

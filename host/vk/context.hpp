@@ -20,6 +20,7 @@ namespace matchboost::vk {
 struct DeviceInfo {
   std::string name;
   std::string type;  // "discrete", "integrated", "virtual", "cpu", "other"
+  VkDriverId driver_id{};  // 0 where the device is older than Vulkan 1.2 and does not say
   std::uint32_t api_version = 0;
   VkDeviceSize max_storage_buffer_range = 0;
   VkDeviceSize max_memory_allocation_size = 0;
@@ -45,6 +46,10 @@ struct DeviceInfo {
   std::uint32_t max_shader_loop_iterations = 0;
 
   std::string describe() const;  // one line: name, type, API version
+  // A discrete or integrated GPU: what matchboost runs on by default (host/compute_path.hpp).
+  bool is_gpu() const { return type == "discrete" || type == "integrated"; }
+  // Mesa's software device, which `--device lavapipe` names (its device name says "llvmpipe").
+  bool is_lavapipe() const { return driver_id == VK_DRIVER_ID_MESA_LLVMPIPE; }
   // The largest single buffer a kernel should bind: maxStorageBufferRange, but also no
   // more than the allocation limit and an eighth of device-local memory, so that a
   // kernel's few chunk buffers (inputs, outputs, staging) always fit together, and no
@@ -57,8 +62,9 @@ struct DeviceInfo {
 
 struct ContextOptions {
   // "" picks the default (first discrete, then integrated GPU, else any other device,
-  // lavapipe included); a number is an index into the enumeration order; anything else
-  // is matched case-insensitively against device names.
+  // lavapipe included); a number is an index into the enumeration order; "lavapipe" is
+  // Mesa's software device; anything else is matched case-insensitively against device
+  // names.
   std::string device;
   // Enables VK_LAYER_KHRONOS_validation; it is an error if the layer is missing.
   bool validation = false;
@@ -66,6 +72,9 @@ struct ContextOptions {
 
 // Devices in enumeration order, as `--device N` numbers them.
 std::vector<DeviceInfo> list_devices();
+// The index in `infos` that ContextOptions::device `selector` names; throws
+// std::runtime_error naming the selector when none does (or there is no device at all).
+std::size_t choose_device(const std::vector<DeviceInfo>& infos, const std::string& selector);
 
 class Context {
  public:
