@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# Transparent huge pages for glibc's large allocations (README, "Huge pages"): the
+# Transparent huge pages for glibc's large allocations (docs/benchmarks.md, "Huge pages"): the
 # volumes and CRF buffers then fault in 2 MiB at a time; the same outputs, faster.
 if [[ "${GLIBC_TUNABLES:-}" != *glibc.malloc.hugetlb* ]]; then
   export GLIBC_TUNABLES="${GLIBC_TUNABLES:+$GLIBC_TUNABLES:}glibc.malloc.hugetlb=1"

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -39,7 +40,7 @@ TEST_F(RealData, StereoFoldersAsDocumented) {
   EXPECT_EQ(train.at(0).truth_divisor, 3.0);
   const auto eval = list_pairs((kData / "stereo/eval").string(), Task::stereo);
   EXPECT_EQ(layouts(eval), (std::map<std::string, int>{
-                               {"flyingthings3d", 1}, {"kitti2012", 1}, {"middlebury2001", 1}, {"middlebury_v2", 4}}));
+                               {"flyingthings3d", 1}, {"kitti2012", 1}, {"kitti2015", 2}, {"middlebury2001", 1}, {"middlebury_v2", 4}}));
   for (const PairEntry& e : eval) {
     if (e.layout == "middlebury_v2" && e.name.ends_with("tsukuba")) {
       EXPECT_EQ(e.truth_divisor, 16.0);
@@ -58,6 +59,10 @@ TEST_F(RealData, StereoFoldersAsDocumented) {
       EXPECT_GT(known(p.disparity), 10000u);
       EXPECT_FALSE(p.nonoccluded.empty());
     }
+    if (e.layout == "kitti2015") {  // non-occluded ground truth only (no disp_occ_0)
+      const GroundTruthPair p = load_pair(e, Task::stereo, 0.5);
+      EXPECT_GT(known(p.disparity), 10000u);
+    }
     if (e.layout == "flyingthings3d") {
       const GroundTruthPair p = load_pair(e, Task::stereo, 0.25);
       EXPECT_EQ(p.first.size(), cv::Size(240, 135));
@@ -68,10 +73,13 @@ TEST_F(RealData, StereoFoldersAsDocumented) {
 
 TEST_F(RealData, FlowAndChangeFoldersAsDocumented) {
   EXPECT_EQ(layouts(list_pairs((kData / "flow/train").string(), Task::flow)),
-            (std::map<std::string, int>{{"flyingchairs", 9}, {"sintel", 6}}));
+            (std::map<std::string, int>{{"flyingchairs", 9}, {"middlebury_flow", 4}, {"sintel", 6}}));
   const auto eval = list_pairs((kData / "flow/eval").string(), Task::flow);
-  EXPECT_EQ(layouts(eval), (std::map<std::string, int>{{"middlebury_flow", 1}, {"sintel", 2}}));
-  const GroundTruthPair rubber = load_pair(eval.at(0), Task::flow);
+  EXPECT_EQ(layouts(eval), (std::map<std::string, int>{{"middlebury_flow", 2}, {"sintel", 2}}));
+  const auto rubber_entry =
+      std::find_if(eval.begin(), eval.end(), [](const PairEntry& e) { return e.name.ends_with("RubberWhale"); });
+  ASSERT_NE(rubber_entry, eval.end());
+  const GroundTruthPair rubber = load_pair(*rubber_entry, Task::flow);
   EXPECT_EQ(rubber.first.size(), cv::Size(584, 388));
   EXPECT_LT(cv::countNonZero(finite_mask(rubber.flow)), static_cast<int>(rubber.flow.total()));  // unknown became NaN
   EXPECT_EQ(layouts(list_pairs((kData / "flow/fixtures").string(), Task::flow)),

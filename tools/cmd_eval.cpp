@@ -1,5 +1,5 @@
 // `matchboost eval`: a model (and, with --baselines, OpenCV's classical methods) run on
-// every pair of a dataset folder and scored against its ground truth (README "Evaluating").
+// every pair of a dataset folder and scored against its ground truth (docs/usage.md, "Evaluating").
 
 #include "host/crf/flow_crf.hpp"
 #include "host/crf/stereo_crf.hpp"

@@ -1,5 +1,5 @@
 // `matchboost random-model`: a seeded random classifier over given vocabularies, for
-// tests and benchmarks (a trained model comes from training; see the issues/README).
+// tests and benchmarks (a trained model comes from training; see docs/models.md).
 
 #include "host/codebook/codebook.hpp"
 #include "host/model/model.hpp"

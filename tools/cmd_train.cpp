@@ -48,7 +48,7 @@ int run_train(std::span<char* const> args) {
                         "samples through the integral images, and keeps the best. Ctrl-C (SIGINT) or SIGTERM\n"
                         "stops after the current round with a checkpoint; the same command resumes.");
   parser.option("mode", "stereo|flow|change", "stereo", "what the classifier matches");
-  parser.option("data", "DIRS", "", "comma-separated dataset folders (layouts: see README, Datasets); required");
+  parser.option("data", "DIRS", "", "comma-separated dataset folders (any layout `matchboost eval` reads); required");
   parser.option("scale", "F", "1", "resize images and ground truth by this factor before training");
   parser.option("codebooks", "FILE", "",
                 "use these vocabularies (a `matchboost codebooks` file) instead of training them on the pairs");

@@ -4,13 +4,13 @@ namespace matchboost::tools {
 
 namespace {
 
-// Off: on the evaluation set the planes raised the regularised bad-2 rate (README).
+// Off: on the evaluation set the planes raised the regularised bad-2 rate (docs/models.md).
 constexpr const char* kPlanarityDefault = "off";
 // The commands' pairwise weights (--crf-weight auto), above CrfParams' 2. Stereo: chosen
 // on the held-out Middlebury 2001 pair (bull) with the shipped stereo model, where bad-2
 // fell from 2.7 % at 2 to 1.9 % at 8 and stayed there at 16 and 32, and confirmed on the
 // training scenes. Flow: on the flow training pairs the end-point error fell with the
-// weight up to 64 (assets/README.md).
+// weight up to 64 (docs/models.md).
 constexpr int kStereoWeight = 8;
 constexpr int kFlowWeight = 64;
 
@@ -36,7 +36,7 @@ void add_crf_options(cli::ArgParser& parser, bool on_by_default, const std::stri
   parser.option("crf-iterations", "N", std::to_string(d.iterations), "CRF mean-field iterations at most (stops earlier once marginals move < 1e-3)");
   parser.option("crf-planarity", "on|off", kPlanarityDefault,
                 "CRF label compatibility around each pixel's RANSAC local plane (on) or around its own\n"
-                "disparity (off: plain Gaussian compatibility); see README for the measured effect");
+                "disparity (off: plain Gaussian compatibility); see docs/models.md for the measured effect");
   parser.flag("crf-lrc", "also regularise the right view and keep the CRF disparities its CRF confirms within 1 px\n"
                          "(left-right check; twice the CRF's time)");
 }

@@ -32,7 +32,7 @@ class StageClock {
 }  // namespace
 
 void add_model_and_output_options(cli::ArgParser& parser) {
-  parser.option("model", "FILE", "", "classifier model (required; see assets/README.md)");
+  parser.option("model", "FILE", "", "classifier model (required; see docs/models.md)");
   parser.option("out", "DIR", "", "output folder, created if missing (required)");
   parser.option("volume-dtype", "float32|float16", "float32", "element type of cost.npy");
   parser.flag("no-volume", "do not write cost.npy (only the derived outputs)");

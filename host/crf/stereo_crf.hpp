@@ -32,7 +32,7 @@ std::vector<float> unary_from_cost(std::span<const float> cost, std::size_t labe
 // responses are ignored), those outside the right image included. A pixel near the left
 // edge whose match has left the right view fails inverse matching, and its true
 // disparity is one of those candidates: without the exclusion the CRF can give it the
-// disparity of the surface around it (on Aloe, bad-2 19.3 -> 15.9 %, assets/README.md).
+// disparity of the surface around it (on Aloe, bad-2 19.3 -> 15.9 %, docs/models.md).
 // valid: CV_8UC1 of the volume's size.
 std::vector<float> stereo_unary(const StereoVolume& volume, const cv::Mat& valid);
 

@@ -8,7 +8,7 @@
 // `per_positive` highest-scoring disparities farther than the margin from the truth
 // become new negatives. The paper draws its negatives uniformly only; this is an
 // addition, off by default: on Middlebury it raised the unary bad-2 rate
-// (assets/README.md).
+// (docs/models.md).
 //
 // Mining depends only on the pairs, the positives and the stumps so far, never on the
 // weights, so a resumed run repeats it exactly.

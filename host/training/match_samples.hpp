@@ -12,7 +12,7 @@
 //    margin + near_band of the truth, the rest uniform over [0, d_max]. Winner-take-all
 //    ranks the truth against the neighbouring disparities, which uniform negatives rarely
 //    are, so near misses looked promising; measured on Middlebury they did not change the
-//    bad-2 rate (assets/README.md), so the default is the paper's uniform sampling.
+//    bad-2 rate (docs/models.md), so the default is the paper's uniform sampling.
 //    Optionally a fraction `surface_fraction` of them are other-surface negatives: d is
 //    the (rounded) truth of a random pixel within `surface_reach` of x, drawn again until
 //    it differs from x's truth by more than the margin. They fall where a depth edge
