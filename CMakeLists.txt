@@ -37,7 +37,7 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 include(cmake/EmbedShaders.cmake)
 
 # Every shaders/*.comp becomes SPIR-V at build time and is linked into the library.
-file(GLOB MATCHBOOST_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
+file(GLOB_RECURSE MATCHBOOST_SHADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.comp)
 matchboost_embed_shaders(matchboost_shaders
   SOURCES ${MATCHBOOST_SHADERS}
   INCLUDE_DIR ${CMAKE_SOURCE_DIR}/shaders/include)
@@ -49,31 +49,35 @@ add_library(matchboost_core STATIC
   host/vk/compute_pipeline.cpp
   host/vk/command_stream.cpp
   host/vk/timestamps.cpp
-  host/shader_library.cpp
-  host/channel_chunks.cpp
-  host/integral.cpp
-  host/box_sums.cpp
-  host/soft_assign.cpp
-  host/soft_assign_fast.cpp
-  host/bow_cells.cpp
-  host/representation_stack.cpp
-  host/representation_names.cpp
-  host/cost_volume.cpp
-  host/stumps_fast.cpp
-  host/stumps_fast_stereo.cpp
-  host/stump_groups.cpp
-  host/stumps_device_stereo.cpp
-  host/stereo_border.cpp
-  host/device_bands.cpp
-  host/device_cells.cpp
-  host/classifier.cpp
-  host/disparity.cpp
-  host/compute_path.cpp
-  host/matcher.cpp
-  host/volume_decisions.cpp
-  host/json_writer.cpp
-  host/match_outputs.cpp
-  host/synthetic_image.cpp
+  host/vk/shader_library.cpp
+  host/stack/channel_chunks.cpp
+  host/stack/integral.cpp
+  host/stack/box_sums.cpp
+  host/stack/soft_assign.cpp
+  host/stack/soft_assign_fast.cpp
+  host/stack/bow_cells.cpp
+  host/stack/representation_stack.cpp
+  host/stack/representation_names.cpp
+  host/stumps/cost_volume.cpp
+  host/stumps/stumps_fast.cpp
+  host/stumps/stumps_fast_stereo.cpp
+  host/stumps/stump_groups.cpp
+  host/stumps/stumps_device_stereo.cpp
+  host/stumps/stereo_border.cpp
+  host/stumps/device_bands.cpp
+  host/stumps/device_cells.cpp
+  host/stumps/classifier.cpp
+  host/pipeline/disparity.cpp
+  host/pipeline/compute_path.cpp
+  host/pipeline/matcher.cpp
+  host/pipeline/volume_decisions.cpp
+  host/io/json_writer.cpp
+  host/pipeline/match_spec.cpp
+  host/pipeline/match_pair.cpp
+  host/pipeline/pair_outputs.cpp
+  host/pipeline/stage_checks.cpp
+  host/pipeline/verify.cpp
+  host/datasets/synthetic_image.cpp
   kernels_ref/integral.cpp
   kernels_ref/box_sums.cpp
   kernels_ref/soft_assign.cpp
@@ -83,6 +87,8 @@ add_library(matchboost_core STATIC
   kernels_ref/permutohedral.cpp
   kernels_ref/local_planes.cpp
   kernels_ref/mean_field.cpp
+  kernels_ref/census.cpp
+  kernels_ref/sgm.cpp
 )
 # CPU-only stages, one folder per kind of work.
 file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
@@ -94,7 +100,8 @@ file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/evaluation/*.cpp
   ${CMAKE_SOURCE_DIR}/host/training/*.cpp
   ${CMAKE_SOURCE_DIR}/host/crf/*.cpp
-  ${CMAKE_SOURCE_DIR}/host/batch/*.cpp)
+  ${CMAKE_SOURCE_DIR}/host/batch/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/sgm/*.cpp)
 target_sources(matchboost_core PRIVATE ${MATCHBOOST_CPU_STAGES})
 target_include_directories(matchboost_core PUBLIC
   ${CMAKE_SOURCE_DIR}
@@ -114,7 +121,7 @@ add_executable(matchboost
   tools/bench_stages.cpp
   tools/bench_crf.cpp
   tools/bench_endtoend.cpp
-  tools/stage_checks.cpp
+  tools/shipped_vocabularies.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp
   tools/cmd_match.cpp

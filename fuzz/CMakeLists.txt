@@ -13,7 +13,7 @@ add_library(matchboost_fuzz_readers STATIC
   ${CMAKE_SOURCE_DIR}/host/io/npy.cpp
   ${CMAKE_SOURCE_DIR}/host/codebook/codebook.cpp
   ${CMAKE_SOURCE_DIR}/host/model/model.cpp
-  ${CMAKE_SOURCE_DIR}/host/representation_names.cpp
+  ${CMAKE_SOURCE_DIR}/host/stack/representation_names.cpp
   ${CMAKE_SOURCE_DIR}/host/batch/manifest.cpp)
 target_include_directories(matchboost_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/shaders/include)
 target_include_directories(matchboost_fuzz_readers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

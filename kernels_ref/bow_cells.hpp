@@ -1,6 +1,6 @@
 #pragma once
 // Bag-of-words histograms on the cell grid from soft assignments: the reference of
-// shaders/bow_cells.comp. Their integral images (integral_image_ref at cell size 1) are
+// shaders/stack/bow_cells.comp. Their integral images (integral_image_ref at cell size 1) are
 // bit-identical to integral_image_ref of the per-pixel weight planes at cell size k.
 
 #include "kernels_ref/integral.hpp"

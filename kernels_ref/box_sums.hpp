@@ -1,5 +1,5 @@
 #pragma once
-// Box-sum queries: the reference of shaders/box_sums.comp.
+// Box-sum queries: the reference of shaders/stack/box_sums.comp.
 
 #include "kernels_ref/box_sum.hpp"
 #include "kernels_ref/integral.hpp"

@@ -1,6 +1,6 @@
 #include "kernels_ref/cell_candidates.hpp"
 
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
 
 #include <algorithm>
 #include <stdexcept>

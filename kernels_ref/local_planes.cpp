@@ -1,8 +1,8 @@
 #include "kernels_ref/local_planes.hpp"
 
-#include "host/codebook/splitmix64.hpp"
-#include "host/parallel.hpp"
 #include "kernels_ref/masked_select.hpp"
+#include "util/parallel.hpp"
+#include "util/splitmix64.hpp"
 
 #include <Eigen/Dense>
 

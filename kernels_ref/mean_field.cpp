@@ -1,10 +1,10 @@
 #include "kernels_ref/mean_field.hpp"
 
-#include "host/codebook/splitmix64.hpp"
-#include "host/parallel.hpp"
+#include "crf_messages.inc"
 #include "kernels_ref/exp_nonpositive.hpp"
 #include "kernels_ref/local_planes.hpp"
-#include "crf_messages.inc"
+#include "util/parallel.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -18,7 +18,7 @@ namespace matchboost {
 namespace {
 
 constexpr int kMoments = 6;              // Q, xQ, yQ, x²Q, xyQ, y²Q per label
-constexpr double kTruncation = MB_CRF_TRUNCATION;          // shared with shaders/crf_messages.comp
+constexpr double kTruncation = MB_CRF_TRUNCATION;          // shared with shaders/crf/crf_messages.comp
 constexpr double kNegligibleMass = MB_CRF_NEGLIGIBLE_MASS;
 
 std::size_t index(std::size_t pixel, int labels, int label) {

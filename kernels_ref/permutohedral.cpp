@@ -1,6 +1,6 @@
 #include "kernels_ref/permutohedral.hpp"
 
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
 
 #include <algorithm>
 #include <array>

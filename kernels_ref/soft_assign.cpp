@@ -1,6 +1,6 @@
 #include "kernels_ref/soft_assign.hpp"
 
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>

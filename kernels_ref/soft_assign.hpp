@@ -1,6 +1,6 @@
 #pragma once
 // Soft assignment of dense descriptors to visual words (van Gemert et al. 2008, "Kernel
-// codebooks for scene categorization"), the reference of shaders/soft_assign.comp.
+// codebooks for scene categorization"), the reference of shaders/stack/soft_assign.comp.
 //
 // For each pixel: the kNearest words by squared Euclidean distance d², ranked by d²
 // with ties going to the lower word index, and weights from a Gaussian kernel on

@@ -1,6 +1,6 @@
 #include "kernels_ref/stumps.hpp"
 
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
 
 #include <stdexcept>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Evaluation of the boosted classifier over pixel-candidate pairs: the reference of
-// shaders/stumps.comp. The per-stump rule (edge rule, threshold test) is
+// shaders/stumps/stumps.comp. The per-stump rule (edge rule, threshold test) is
 // shaders/include/stump.inc, shared by both.
 
 #include "kernels_ref/box_sum.hpp"

@@ -47,7 +47,7 @@ matchboost_cli_test(batch_help 0 "--manifest FILE.*--shard K/N.*--devices LIST" 
 matchboost_cli_test(batch_needs_manifest 2 "batch: give one of --manifest FILE and --dataset DIR" batch --mode stereo --model m --out o)
 matchboost_cli_test(batch_manifest_and_dataset 2 "batch: give one of --manifest FILE and --dataset DIR"
   batch --manifest m --dataset d --mode stereo --model m --out o)
-matchboost_cli_test(batch_crf_lrc_needs_crf 2 "--crf-lrc checks the CRF's result: it needs the CRF on" batch --dataset d --mode stereo --model m --out o --crf-lrc)
+matchboost_cli_test(batch_crf_lrc_needs_crf 2 "--crf-lrc checks the CRF's result: it needs the CRF on" batch --dataset d --mode stereo --model m --out o --no-crf --crf-lrc)
 matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo or flow" batch --dataset d --mode change --model m --out o --crf)
 matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
@@ -55,12 +55,6 @@ matchboost_cli_test(train_rectangle_help 0 "--rect-offset-cells N.*default: 8.*-
 matchboost_cli_test(train_bad_rectangle_size 2 "rectangle offsets must be at least 0 and sizes at least 1"
   train --data d --out m --rect-size-px 0)
 matchboost_cli_test(train_bad_cell 2 "train: --cell must be at least 1" train --data d --out m --cell 0)
-matchboost_cli_test(train_hard_negatives_not_ascending 2 "--hard-negative-rounds must list ascending rounds of at least 1, got '200,100'"
-  train --data d --out m --hard-negative-rounds 200,100)
-matchboost_cli_test(train_hard_negatives_not_integers 2 "--hard-negative-rounds expects comma-separated integers, got '100,,200'"
-  train --data d --out m --hard-negative-rounds 100,,200)
-matchboost_cli_test(train_hard_negatives_need_stereo 2 "--hard-negative-rounds is for --mode stereo"
-  train --mode flow --data d --out m --hard-negative-rounds 100)
 matchboost_cli_test(verify_one_image 2 "verify: give both LEFT and RIGHT, or neither" verify a.png)
 # The device row of the same stage, checked against the reference, validation on.
 matchboost_cli_test(bench_crf_vulkan_json 0 "\"stage\":\"crf\",\"variant\":\"8 labels planarity\",\"path\":\"vulkan\".*\"argmax_differ_not_tie\":"

@@ -1,6 +1,6 @@
 // Box sums: the shared helper (reference and shader) against brute-force summation.
 
-#include "host/box_sums.hpp"
+#include "host/stack/box_sums.hpp"
 #include "host/vk/check.hpp"
 #include "kernels_ref/box_sums.hpp"
 #include "test_support.hpp"

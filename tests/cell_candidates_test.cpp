@@ -1,5 +1,5 @@
+#include "host/stumps/stumps_fast_stereo.hpp"
 #include "kernels_ref/cell_candidates.hpp"
-#include "host/stumps_fast_stereo.hpp"
 
 #include <gtest/gtest.h>
 

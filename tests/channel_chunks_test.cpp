@@ -1,4 +1,4 @@
-#include "host/channel_chunks.hpp"
+#include "host/stack/channel_chunks.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,6 +2,8 @@
 // user runs it: killed (SIGKILL) and resumed, mixing good and bad pairs, and split into
 // shards; and `matchboost verify` passing, and failing when a stage is perturbed.
 
+#include "host/batch/batch_run.hpp"
+#include "host/batch/manifest.hpp"
 #include "host/model/random_model.hpp"
 #include "stack_fixtures.hpp"
 #include "temp_folder.hpp"
@@ -15,7 +17,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -71,7 +75,7 @@ class BatchCommand : public testing::TempFolderTest {
 
   std::string batch(const std::string& manifest, const std::string& out) const {
     return std::string(MATCHBOOST_BINARY) + " batch --manifest " + file(manifest) + " --mode stereo --model " +
-           file("model.mbm") + " --out " + file(out) + " --path cpu --min-disparity 0 --max-disparity 5";
+           file("model.mbm") + " --out " + file(out) + " --path cpu --no-crf --min-disparity 0 --max-disparity 5";
   }
 
   // Runs a shell command line; returns its wait status, output in `output`.
@@ -85,6 +89,35 @@ class BatchCommand : public testing::TempFolderTest {
   // The shell reports a child killed by SIGKILL as 128 + 9.
   static bool killed(int status) {
     return (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) || (WIFEXITED(status) && WEXITSTATUS(status) == 137);
+  }
+
+  // The batch of batch("pairs.txt", out) through the library in a child process that
+  // SIGKILLs itself right after `pairs` pairs are recorded done; returns its wait status.
+  int batch_killed_after(int pairs, const std::string& out) const {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      try {
+        batch::BatchOptions options;
+        options.pairs = batch::read_manifest(file("pairs.txt"));
+        options.spec = stereo_spec(0, 5);
+        options.model_path = file("model.mbm");
+        options.out_dir = file(out);
+        const PathChoice path = choose_compute_path({ComputePath::cpu, {}});  // as --path cpu (and --no-crf)
+        options.path = path.path;
+        options.path_reason = path.reason;
+        std::atomic<int> done{0};
+        options.on_pair_reported = [&](const batch::PairReport& r) {
+          if (r.result == batch::PairResult::done && ++done >= pairs) std::raise(SIGKILL);
+        };
+        batch::run_batch(options);
+      } catch (...) {
+        ::_exit(3);
+      }
+      ::_exit(0);
+    }
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return status;
   }
 
   // Starts the command and SIGKILLs it after `delay` (or when it ends first).
@@ -112,10 +145,10 @@ TEST_F(BatchCommand, KilledAndResumedEqualsAnUninterruptedRun) {
 
   std::random_device seed;
   std::mt19937 random(seed());
-  // Killed by the test hook right after a random number of pairs is recorded done...
+  // Killed right after a random number of pairs is recorded done...
   const int after = std::uniform_int_distribution<int>(1, kPairs - 1)(random);
   SCOPED_TRACE("killed after " + std::to_string(after) + " pairs");
-  EXPECT_TRUE(killed(shell("MATCHBOOST_TEST_KILL_AFTER_PAIRS=" + std::to_string(after) + " " + batch("pairs.txt", "resumed"))));
+  EXPECT_TRUE(killed(batch_killed_after(after, "resumed")));
   EXPECT_LT(output_files(file("resumed")).size(), expected.size());
   // ... then by kill -9 at a random moment of the rerun, wherever it is ...
   const auto delay = std::chrono::duration_cast<std::chrono::milliseconds>(uninterrupted) *
@@ -305,7 +338,9 @@ TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {
   EXPECT_NE(log.find("--crf is for --mode stereo or flow"), std::string::npos) << log;
 }
 
-TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {
+// The command on the test device: every stage's row and pass (each check's failure is
+// tested through the library, tests/verify_test.cpp).
+TEST_F(BatchCommand, VerifyPassesOnTheTestDevice) {
   const std::string verify = std::string(MATCHBOOST_BINARY) + " verify --validation --size 32x24 --words 8 --stumps 50";
   std::string log;
   ASSERT_EQ(exit_code(shell(verify, &log)), 0) << log;
@@ -315,12 +350,7 @@ TEST_F(BatchCommand, VerifyPassesAndFailsWhenAStageIsPerturbed) {
     ASSERT_NE(at, std::string::npos) << row << "\n" << log;
     EXPECT_NE(log.substr(at, log.find('\n', at) - at).find(" pass"), std::string::npos) << log;
   }
-  ASSERT_EQ(exit_code(shell("MATCHBOOST_VERIFY_PERTURB=integral,assign,stack,costvolume,fastcpu " + verify, &log)), 1)
-      << log;
-  EXPECT_NE(log.find("5 check(s) failed"), std::string::npos) << log;
-  ASSERT_EQ(exit_code(shell("MATCHBOOST_VERIFY_PERTURB=costvolume " + verify, &log)), 1) << log;
-  EXPECT_NE(log.find("cost volume (vulkan)     1 of"), std::string::npos) << log;
-  EXPECT_NE(log.find("1 check(s) failed"), std::string::npos) << log;
+  EXPECT_NE(log.find("verify: every stage matches the reference"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -2,18 +2,12 @@
 // seeded random model and the baselines, and `matchboost stereo --scale --truth`, run as
 // a user runs them.
 
-#include "host/io/flo.hpp"
+#include "cli_fixtures.hpp"
 #include "host/io/pfm.hpp"
-#include "host/model/random_model.hpp"
-#include "stack_fixtures.hpp"
 #include "temp_folder.hpp"
 
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -21,53 +15,14 @@
 namespace matchboost {
 namespace {
 
-namespace fs = std::filesystem;
-
 class EvalCommand : public testing::TempFolderTest {
  protected:
   static constexpr int kWidth = 64, kHeight = 40, kShift = 4;
 
-  void SetUp() override {
-    // Stereo (Middlebury 2001 layout): the left image is the right one moved kShift px right.
-    const cv::Mat right = testing::textured_image(kWidth, kHeight, 5);
-    cv::Mat left;
-    cv::copyMakeBorder(right(cv::Rect(0, 0, kWidth - kShift, kHeight)), left, 0, 0, kShift, 0, cv::BORDER_REPLICATE);
-    fs::create_directories(folder() / "stereo/bull");
-    cv::imwrite(file("stereo/bull/left.png"), left);
-    cv::imwrite(file("stereo/bull/right.png"), right);
-    cv::Mat ground(kHeight, kWidth, CV_8UC1, cv::Scalar(8 * kShift));
-    ground.colRange(0, kShift).setTo(0);
-    cv::imwrite(file("stereo/bull/ground.png"), ground);
-    // Flow (Middlebury flow layout): frame 11 is frame 10 moved by (kShift, 0).
-    fs::create_directories(folder() / "flow/Shift");
-    cv::imwrite(file("flow/Shift/frame10.png"), right);
-    cv::imwrite(file("flow/Shift/frame11.png"), left);
-    io::write_flo(file("flow/Shift/flow10.flo"), cv::Mat(kHeight, kWidth, CV_32FC2, cv::Scalar(kShift, 0)));
-    // Change (LEVIR layout): a bright square appears.
-    for (const char* split : {"train", "eval"}) {
-      for (const char* sub : {"A", "B", "label"}) fs::create_directories(folder() / "change" / split / sub);
-      cv::Mat after = right.clone(), label(kHeight, kWidth, CV_8UC1, cv::Scalar(0));
-      after(cv::Rect(10, 10, 16, 16)).setTo(cv::Scalar(255, 255, 255));
-      label(cv::Rect(10, 10, 16, 16)).setTo(255);
-      const std::string base = file("change/" + std::string(split));
-      cv::imwrite(base + "/A/p.png", right);
-      cv::imwrite(base + "/B/p.png", after);
-      cv::imwrite(base + "/label/p.png", label);
-    }
-    model::RandomModelParams params;
-    params.stumps = 30;
-    const StackConfig config = testing::sampled_config(right, 8);
-    model::save_model(file("model.mbm"), model::random_model({config.codebooks.begin(), config.codebooks.end()}, params));
-  }
+  void SetUp() override { testing::write_cli_datasets(folder(), kWidth, kHeight, kShift, 30); }
 
   int run(const std::string& arguments, std::string* output) const {
-    const std::string log = file("log.txt");
-    const int status = std::system((std::string(MATCHBOOST_BINARY) + " " + arguments + " > " + log + " 2>&1").c_str());
-    std::ifstream in(log);
-    std::stringstream text;
-    text << in.rdbuf();
-    *output = text.str();
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return testing::run_matchboost(arguments, file("log.txt"), output);
   }
 
   // The value of `key` in the JSON line of (pair, method).
@@ -102,6 +57,7 @@ TEST_F(EvalCommand, StereoRowsForModelAndBaselinesWithJson) {
   const std::string json = contents(file("stereo.jsonl"));
   // A constant 4 px shift of a texture: SGBM gets nearly every pixel within 2 px.
   EXPECT_LT(json_value(json, "bull", "sgbm", "bad2_all"), 0.1);
+  EXPECT_LT(json_value(json, "bull", "census_sgm", "bad2_all"), 0.1);
   const double model_bad2 = json_value(json, "bull", "model", "bad2_all");
   EXPECT_GE(model_bad2, 0.0);
   EXPECT_LE(model_bad2, 1.0);

@@ -1,13 +1,13 @@
 // End to end: `matchboost stereo`, `flow` and `change` on a small generated pair with a
 // seeded random model, run as a user runs them, and their outputs read back.
 
-#include "host/compute_path.hpp"
 #include "host/io/flo.hpp"
 #include "host/io/kitti_png.hpp"
 #include "host/io/npy.hpp"
 #include "host/io/pfm.hpp"
 #include "host/io/png_bytes.hpp"
 #include "host/model/random_model.hpp"
+#include "host/pipeline/compute_path.hpp"
 #include "stack_fixtures.hpp"
 #include "temp_folder.hpp"
 

@@ -1,7 +1,7 @@
-// The default-path rule (host/compute_path.hpp) over made-up device lists, and on this
+// The default-path rule (host/pipeline/compute_path.hpp) over made-up device lists, and on this
 // machine's own devices.
 
-#include "host/compute_path.hpp"
+#include "host/pipeline/compute_path.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
-// shaders/cell_spread.comp (through DeviceCells) against its reference,
+// shaders/stumps/cell_spread.comp (through DeviceCells) against its reference,
 // kernels_ref/cell_candidates.hpp's add_cell_sums, bit for bit.
 
-#include "host/device_cells.hpp"
+#include "host/stumps/device_cells.hpp"
 #include "kernels_ref/cell_candidates.hpp"
 #include "test_support.hpp"
 

@@ -1,7 +1,7 @@
 // The volume's right view and the left-right check of two disparity maps
-// (host/disparity.hpp), on a scene whose occlusions are known exactly.
+// (host/pipeline/disparity.hpp), on a scene whose occlusions are known exactly.
 
-#include "host/disparity.hpp"
+#include "host/pipeline/disparity.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Integral images: the Vulkan kernels against the reference, bit for bit.
 
-#include "host/integral.hpp"
+#include "host/stack/integral.hpp"
 #include "kernels_ref/integral.hpp"
 #include "test_support.hpp"
 

@@ -1,7 +1,7 @@
-#include "host/classifier.hpp"
+#include "file_format_helpers.hpp"
 #include "host/model/model.hpp"
 #include "host/model/random_model.hpp"
-#include "file_format_helpers.hpp"
+#include "host/stumps/classifier.hpp"
 #include "temp_folder.hpp"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // The representation stack: device path against brute force and against the CPU path.
 
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 #include "kernels_ref/bow_cells.hpp"
 #include "stack_fixtures.hpp"
 #include "test_support.hpp"

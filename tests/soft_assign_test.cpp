@@ -1,8 +1,8 @@
 // Soft assignment: the shader against the reference, and the reference against hand
 // computation.
 
-#include "host/soft_assign.hpp"
-#include "host/soft_assign_fast.hpp"
+#include "host/stack/soft_assign.hpp"
+#include "host/stack/soft_assign_fast.hpp"
 #include "kernels_ref/soft_assign.hpp"
 #include "test_support.hpp"
 

@@ -1,6 +1,6 @@
 #include "stack_fixtures.hpp"
 
-#include "host/synthetic_image.hpp"
+#include "host/datasets/synthetic_image.hpp"
 #include "kernels_ref/soft_assign.hpp"
 
 #include <opencv2/imgproc.hpp>

@@ -1,7 +1,7 @@
 #pragma once
 // Inputs for tests of the representation stack and what builds on it.
 
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 
 #include <opencv2/core.hpp>
 

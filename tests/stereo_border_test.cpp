@@ -1,8 +1,8 @@
-// The crop geometry the stereo border pass relies on (host/stereo_border.hpp), against
+// The crop geometry the stereo border pass relies on (host/stumps/stereo_border.hpp), against
 // the reference's own rule: a test is cropped where the common window differs from the
 // rectangle (kernels_ref/stumps.cpp, include/stump.inc).
 
-#include "host/stereo_border.hpp"
+#include "host/stumps/stereo_border.hpp"
 #include "kernels_ref/box_sum.hpp"
 
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 // trained model needed).
 
 #include "host/crf/stereo_crf.hpp"
-#include "host/disparity.hpp"
+#include "host/pipeline/disparity.hpp"
 
 #include <gtest/gtest.h>
 

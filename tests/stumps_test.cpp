@@ -1,9 +1,9 @@
 // The cost volume: device stump evaluation against the reference, bit for bit, and the
 // reference against hand-computable cases.
 
-#include "host/cost_volume.hpp"
-#include "host/stumps_device_stereo.hpp"
-#include "host/stumps_fast.hpp"
+#include "host/stumps/cost_volume.hpp"
+#include "host/stumps/stumps_device_stereo.hpp"
+#include "host/stumps/stumps_fast.hpp"
 #include "kernels_ref/stumps.hpp"
 #include "stack_fixtures.hpp"
 #include "test_support.hpp"

@@ -5,6 +5,7 @@
 
 #include "host/vk/context.hpp"
 #include "kernels_ref/integral.hpp"
+#include "util/splitmix64.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,20 +25,16 @@ class VulkanTest : public ::testing::Test {
 // Fast deterministic generator (SplitMix64) so multi-gigabyte inputs fill in seconds.
 class Random {
  public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [lo, hi] (inclusive), for ranges far below 2^64.
+  explicit Random(std::uint64_t seed) : generator_(seed) {}
+  std::uint64_t next() { return generator_.next(); }
+  // Uniform in [lo, hi] (inclusive), for ranges far below 2^64 (the modulo's bias is
+  // negligible there).
   std::int64_t uniform(std::int64_t lo, std::int64_t hi) {
     return lo + static_cast<std::int64_t>(next() % static_cast<std::uint64_t>(hi - lo + 1));
   }
 
  private:
-  std::uint64_t state_;
+  codebook::SplitMix64 generator_;
 };
 
 ChannelPlanes random_planes(int width, int height, int channels, std::int64_t lo, std::int64_t hi, std::uint64_t seed);

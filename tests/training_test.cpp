@@ -1,10 +1,10 @@
 // The boosted trainer: GentleBoost's stump fit on 1-D data, loss behaviour, determinism,
 // resuming from a checkpoint, and a tiny end-to-end stereo training that must beat a
 // random model on held-out synthetic pairs.
-#include "host/disparity.hpp"
 #include "host/io/atomic_file.hpp"
-#include "host/matcher.hpp"
 #include "host/model/random_model.hpp"
+#include "host/pipeline/disparity.hpp"
+#include "host/pipeline/matcher.hpp"
 #include "host/training/checkpoint.hpp"
 #include "host/training/match_samples.hpp"
 #include "host/training/stump_fit.hpp"

@@ -1,9 +1,9 @@
-// Flow's winner-take-all (host/volume_decisions.hpp): the least-cost candidate, refined
-// along each axis of flow_candidates' grid by a parabola (host/sub_pixel.hpp); flow's
+// Flow's winner-take-all (host/pipeline/volume_decisions.hpp): the least-cost candidate, refined
+// along each axis of flow_candidates' grid by a parabola (host/pipeline/sub_pixel.hpp); flow's
 // inverse matching from the same volume.
-#include "host/matcher.hpp"
-#include "host/sub_pixel.hpp"
-#include "host/volume_decisions.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "host/pipeline/sub_pixel.hpp"
+#include "host/pipeline/volume_decisions.hpp"
 
 #include <gtest/gtest.h>
 

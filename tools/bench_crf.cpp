@@ -2,9 +2,9 @@
 #include "host/crf/flow_crf.hpp"
 #include "host/crf/marginal_agreement.hpp"
 #include "host/crf/stereo_crf.hpp"
-#include "host/disparity.hpp"
-#include "host/matcher.hpp"
-#include "host/volume_decisions.hpp"
+#include "host/pipeline/disparity.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "host/pipeline/volume_decisions.hpp"
 #include "tools/bench_stages.hpp"
 
 #include <cmath>

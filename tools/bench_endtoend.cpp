@@ -1,6 +1,6 @@
-#include "host/disparity.hpp"
-#include "host/matcher.hpp"
 #include "host/model/random_model.hpp"
+#include "host/pipeline/disparity.hpp"
+#include "host/pipeline/matcher.hpp"
 #include "tools/bench_stages.hpp"
 
 #include <chrono>

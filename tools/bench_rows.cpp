@@ -1,6 +1,6 @@
 #include "tools/bench_rows.hpp"
 
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
 
 #include <algorithm>
 #include <cstdio>

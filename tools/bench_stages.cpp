@@ -1,8 +1,8 @@
 #include "tools/bench_stages.hpp"
 
-#include "host/integral.hpp"
+#include "host/pipeline/stage_checks.hpp"
+#include "host/stack/integral.hpp"
 #include "kernels_ref/integral.hpp"
-#include "tools/stage_checks.hpp"
 
 #include <chrono>
 #include <map>
@@ -126,10 +126,10 @@ std::vector<BenchRow> bench_representation_stack(const vk::Context& context, con
 
 }  // namespace matchboost::tools
 
-#include "host/classifier.hpp"
-#include "host/cost_volume.hpp"
-#include "host/matcher.hpp"
 #include "host/model/random_model.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "host/stumps/classifier.hpp"
+#include "host/stumps/cost_volume.hpp"
 
 namespace matchboost::tools {
 

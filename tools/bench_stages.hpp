@@ -2,7 +2,7 @@
 // The stages `matchboost bench` measures, each on the CPU reference and the device in
 // the same run, every device result checked against the reference.
 
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 #include "host/vk/context.hpp"
 #include "tools/bench_rows.hpp"
 

@@ -114,20 +114,6 @@ int ArgParser::get_int(const std::string& name) const {
   return result;
 }
 
-std::vector<int> ArgParser::get_int_list(const std::string& name) const {
-  const std::string& v = at(name).value;
-  std::vector<int> out;
-  if (v.empty()) return out;
-  for (const std::string& item : split_commas(v)) {
-    int value = 0;
-    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), value);
-    if (item.empty() || ec != std::errc() || end != item.data() + item.size())
-      throw UsageError(command_ + ": --" + name + " expects comma-separated integers, got '" + v + "'");
-    out.push_back(value);
-  }
-  return out;
-}
-
 double ArgParser::get_double(const std::string& name) const {
   const std::string& v = at(name).value;
   double result = 0.0;

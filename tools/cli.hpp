@@ -37,8 +37,6 @@ class ArgParser {
   const std::string& get(const std::string& name) const;
   int get_int(const std::string& name) const;  // throws UsageError if not an integer
   double get_double(const std::string& name) const;  // throws UsageError if not a finite number
-  // Comma-separated integers ("" gives none); throws UsageError on any other item.
-  std::vector<int> get_int_list(const std::string& name) const;
   // The index of the option's value in `choices`; throws UsageError naming them all
   // when it is none of them.
   std::size_t get_choice(const std::string& name, std::initializer_list<std::string_view> choices) const;

@@ -7,11 +7,11 @@
 #include "tools/commands.hpp"
 #include "tools/crf_options.hpp"
 #include "tools/matching.hpp"
+#include "tools/mode_option.hpp"
 
 #include <unistd.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -40,17 +40,6 @@ std::vector<std::string> device_list(const cli::ArgParser& parser) {
   return devices;
 }
 
-int kill_after_pairs_hook() {
-  const char* value = std::getenv("MATCHBOOST_TEST_KILL_AFTER_PAIRS");
-  if (!value) return 0;
-  int n = 0;
-  const std::string text = value;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-  if (ec != std::errc() || end != text.data() + text.size() || n < 1)
-    throw cli::UsageError("batch: MATCHBOOST_TEST_KILL_AFTER_PAIRS must be a positive integer, got '" + text + "'");
-  return n;
-}
-
 }  // namespace
 
 int run_batch(std::span<char* const> args) {
@@ -75,9 +64,7 @@ int run_batch(std::span<char* const> args) {
       "with --shard-count) give it; else 0/1.\n\n"
       "Exit status: 0 every pair done (or already done); 1-100 that many pairs failed (100: 100 or\n"
       "more); 101 the batch stopped: an error that is not one pair's (the manifest, the model, an\n"
-      "unwritable output folder, a full disk); 2 bad options.\n\n"
-      "Test hook: MATCHBOOST_TEST_KILL_AFTER_PAIRS=N makes the process SIGKILL itself after N pairs\n"
-      "are recorded done.");
+      "unwritable output folder, a full disk); 2 bad options.");
   parser.option("manifest", "FILE", "", "the pairs (format above; this or --dataset is required)");
   parser.option("dataset", "DIR", "", "the pairs of a dataset folder (any layout of `matchboost eval`) instead of a manifest");
   parser.option("mode", "stereo|flow|change", "", "what to compute (required)");
@@ -85,7 +72,7 @@ int run_batch(std::span<char* const> args) {
   add_stereo_range_options(parser);
   add_flow_range_options(parser);
   add_scale_option(parser);
-  add_crf_options(parser, false);
+  add_crf_options(parser);
   parser.option("shard", "K/N", "", "take every N-th pair starting at K (0 <= K < N)");
   parser.option("shard-count", "N", "", "number of shards of a Kubernetes Indexed Job (its spec.completions)");
   add_path_options(parser);
@@ -102,13 +89,12 @@ int run_batch(std::span<char* const> args) {
   const std::string manifest = parser.get("manifest"), dataset = parser.get("dataset");
   if ((parser.is_set("manifest") && manifest.empty()) || (parser.is_set("dataset") && dataset.empty()))
     throw cli::UsageError("batch: --manifest and --dataset need a path");
-  options.spec = spec_from_options(parser, required_option(parser, "batch", "mode", "stereo|flow|change"));
+  required_option(parser, "batch", "mode", "stereo|flow|change");
+  options.spec = spec_from_options(parser, task_from_mode_option(parser));
   options.model_path = required_option(parser, "batch", "model", "FILE");
   options.out_dir = required_option(parser, "batch", "out", "DIR");
-  options.output = output_settings_from_options(parser);
-  const CrfSelection crf = crf_on_request(parser, options.spec.mode);
-  options.output.crf = crf.params;
-  options.output.crf_left_right_check = crf.left_right_check;
+  options.output = output_files_from_options(parser);
+  options.regularisation = regularisation_from_options(parser, options.spec.task);
   options.scale = parser.get_double("scale");
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser, device_list(parser)), "batch");
@@ -124,7 +110,6 @@ int run_batch(std::span<char* const> args) {
   options.log_path = parser.get("log");
   options.validation = parser.is_set("validation");
   options.terminal = isatty(fileno(stdout)) != 0;
-  options.kill_after_pairs = kill_after_pairs_hook();
   std::optional<int> shard_count;
   if (parser.is_set("shard-count")) shard_count = parser.get_int("shard-count");
   try {
@@ -137,12 +122,12 @@ int run_batch(std::span<char* const> args) {
     if (dataset.empty()) {
       options.pairs = batch::read_manifest(manifest);
     } else {
-      options.pairs = batch::dataset_pairs(dataset, *datasets::task_named(options.spec.mode));
+      options.pairs = batch::dataset_pairs(dataset, options.spec.task);
       options.position_label = "pair";
     }
     std::printf("batch: shard %s (%s) of %zu pairs from %s, mode %s, %s path\n", options.shard.label().c_str(),
                 options.shard.source.c_str(), options.pairs.size(), dataset.empty() ? manifest.c_str() : dataset.c_str(),
-                options.spec.mode.c_str(), compute_path_name(options.path));
+                datasets::task_name(options.spec.task), compute_path_name(options.path));
     std::fflush(stdout);
     const batch::BatchTotals totals = batch::run_batch(options);
     return std::min(totals.failed, kMostCountedFailures);

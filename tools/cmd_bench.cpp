@@ -2,15 +2,16 @@
 // Vulkan device, measured in one run so the two compare as ratios on the same machine.
 
 #include "host/codebook/codebook.hpp"
-#include "host/representation_stack.hpp"
+#include "host/io/image_input.hpp"
+#include "host/io/json_writer.hpp"
+#include "host/pipeline/stage_checks.hpp"
+#include "host/stack/representation_stack.hpp"
 #include "host/vk/context.hpp"
 #include "tools/bench_rows.hpp"
 #include "tools/bench_stages.hpp"
-#include "tools/stage_checks.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "host/io/image_input.hpp"
-#include "host/json_writer.hpp"
+#include "tools/shipped_vocabularies.hpp"
 
 #include <algorithm>
 #include <cstdio>

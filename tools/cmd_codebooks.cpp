@@ -5,11 +5,11 @@
 
 #include "host/codebook/codebook.hpp"
 #include "host/codebook/vocabularies.hpp"
+#include "host/io/image_input.hpp"
+#include "host/io/json_writer.hpp"
 #include "kernels_ref/soft_assign.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "host/io/image_input.hpp"
-#include "host/json_writer.hpp"
 
 #include <algorithm>
 #include <chrono>

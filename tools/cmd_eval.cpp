@@ -5,11 +5,12 @@
 #include "host/crf/stereo_crf.hpp"
 #include "host/datasets/dataset.hpp"
 #include "host/datasets/scaling.hpp"
-#include "host/disparity.hpp"
 #include "host/evaluation/baselines.hpp"
 #include "host/evaluation/metrics.hpp"
-#include "host/matcher.hpp"
-#include "host/volume_decisions.hpp"
+#include "host/pipeline/disparity.hpp"
+#include "host/pipeline/match_pair.hpp"
+#include "host/pipeline/volume_decisions.hpp"
+#include "host/sgm/sgm_stereo.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
 #include "tools/crf_options.hpp"
@@ -37,6 +38,11 @@ double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double
 // little above the largest known one.
 constexpr int kDisparityMargin = 8;
 
+// eval --sgm's penalties on the normalised 0..254 cost scale, and the learned cost's
+// share in the fused cost (see the defaults' measurement in docs/models.md).
+constexpr int kNormalisedP1 = 40, kNormalisedP2 = 480;
+constexpr float kFusionShare = 0.25f;
+
 struct EvalSettings {
   datasets::Task task = datasets::Task::stereo;
   std::string data, baseline_train;
@@ -44,8 +50,13 @@ struct EvalSettings {
   bool baselines = false;
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
   int flow_range = 8, flow_stride = 1;
-  std::optional<CrfParams> crf;  // stereo --crf: also score the regularised disparity
-  bool crf_left_right_check = false;  // --crf-lrc: and its left-right checked copy
+  // Stereo by default, flow with --crf: also score the regularised result; --crf-lrc its
+  // left-right checked copy.
+  Regularisation regularisation;
+  // --sgm: the learned cost, and it fused with census, through SGM too.
+  bool sgm = false;
+  SgmParams sgm_params{kNormalisedP1, kNormalisedP2};
+  float fusion = kFusionShare;
 };
 
 
@@ -92,9 +103,7 @@ int train_abs_diff_threshold(const EvalSettings& s) {
 class Evaluation {
  public:
   Evaluation(const EvalSettings& settings, const Matcher& matcher)
-      : s_(settings), matcher_(matcher), table_(settings.task == datasets::Task::stereo ? "stereo"
-                                                : settings.task == datasets::Task::flow ? "flow"
-                                                                                        : "change",
+      : s_(settings), matcher_(matcher), table_(datasets::task_name(settings.task),
                                                 columns(settings.task)) {}
 
   void run(const std::vector<datasets::PairEntry>& entries) {
@@ -123,70 +132,60 @@ class Evaluation {
  private:
   void stereo(const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
     const int d_max = pair_max_disparity(s_, entry, pair);
-    const auto start = Clock::now();
-    const std::vector<CandidateOffset> candidates = stereo_candidates(0, d_max);
-    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
-    const StereoVolume volume{pair.first.cols, pair.first.rows, d_max + 1, 0, cost};
-    const double unary_ms = elapsed_ms(start);
+    const MatchResult r = match_pair(matcher_, pair.first, pair.second, stereo_spec(0, d_max),
+                                     s_.regularisation);
+    const StereoVolume volume{r.width, r.height, d_max + 1, 0, r.cost};
+    const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
     const evaluation::StereoTruth truth{pair.disparity, pair.nonoccluded, pair.near_discontinuities};
     add_model_rows(table_, pair.name, volume, truth, unary_ms);
-    if (s_.crf) {
+    if (r.crf) {
       // The planarity term's effect is the question the paper raises, so with planes on
       // the CRF also runs without them on the same volume ("model_crf_flat").
-      const cv::Mat valid = inverse_match_valid(volume);
-      // Each row's time: the unary's and its own CRF's (the checked row: both views' CRFs).
-      double crf_ms = 0.0;
-      const auto regularised = [&](const char* method, const CrfParams& params) {
-        const auto crf_start = Clock::now();
-        const StereoCrfResult r = regularise_stereo(volume, pair.first, valid, params, matcher_.context());
-        crf_ms = elapsed_ms(crf_start);
-        add_disparity_row(table_, pair.name, method, r.disparity, truth, unary_ms + crf_ms);
-        return r.disparity;
-      };
-      if (s_.crf->planarity) {
-        CrfParams flat = *s_.crf;
+      if (s_.regularisation.crf->planarity) {
+        CrfParams flat = *s_.regularisation.crf;
         flat.planarity = false;
-        regularised("model_crf_flat", flat);
+        const auto start = Clock::now();
+        const StereoCrfResult f = regularise_stereo(volume, pair.first, r.valid, flat, matcher_.context());
+        add_disparity_row(table_, pair.name, "model_crf_flat", f.disparity, truth, unary_ms + elapsed_ms(start));
       }
-      const cv::Mat left = regularised("model_crf", *s_.crf);
-      if (s_.crf_left_right_check) {
-        const auto right_start = Clock::now();
-        const cv::Mat right = regularise_stereo_right_view(volume, pair.second, *s_.crf, matcher_.context());
-        add_disparity_row(table_, pair.name, "model_crf_lrc", consistent_disparity(left, right), truth,
-                          unary_ms + crf_ms + elapsed_ms(right_start));
-      }
+      // The time of each: the unary's and the CRF's (with the left-right check, both views').
+      add_disparity_row(table_, pair.name, "model_crf", r.crf->disparity, truth, unary_ms + r.crf_ms);
+      if (s_.regularisation.left_right_check)
+        add_disparity_row(table_, pair.name, "model_crf_lrc", r.crf->left_right_checked, truth, unary_ms + r.crf_ms);
+    }
+    if (s_.sgm) {
+      const auto start = Clock::now();
+      const std::vector<float> learned = normalise_cost(r.cost);
+      add_disparity_row(table_, pair.name, "model_sgm",
+                        sgm_disparity(sgm_cost_bytes(learned), pair.first, 0, d_max + 1, s_.sgm_params), truth,
+                        unary_ms + elapsed_ms(start));
+      const std::vector<float> fused =
+          fuse_costs(learned, normalise_cost(census_cost(pair.first, pair.second, d_max)), s_.fusion);
+      add_disparity_row(table_, pair.name, "fused_sgm",
+                        sgm_disparity(sgm_cost_bytes(fused), pair.first, 0, d_max + 1, s_.sgm_params), truth,
+                        unary_ms + elapsed_ms(start));
     }
     if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, truth);
   }
 
   void flow(const datasets::GroundTruthPair& pair) {
-    auto start = Clock::now();
-    const std::vector<CandidateOffset> candidates = flow_candidates(s_.flow_range, s_.flow_stride);
-    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
-    const cv::Mat model = flow_winner_take_all(cost, pair.first.cols, pair.first.rows, candidates);
-    const double unary_ms = elapsed_ms(start);
-    table_.add(pair.name, "model", flow_row(model, pair), unary_ms);
-    if (s_.crf) {
-      const auto crf_start = Clock::now();
-      const cv::Mat valid = flow_inverse_match_valid(cost, pair.first.cols, pair.first.rows, candidates);
-      const FlowCrfResult r = regularise_flow(cost, pair.first, candidates, valid, *s_.crf, matcher_.context());
-      table_.add(pair.name, "model_crf", flow_row(r.flow, pair), unary_ms + elapsed_ms(crf_start));
-    }
+    const MatchResult r = match_pair(matcher_, pair.first, pair.second, flow_spec(s_.flow_range, s_.flow_stride),
+                                     s_.regularisation);
+    const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
+    table_.add(pair.name, "model", flow_row(r.flow, pair), unary_ms);
+    if (r.crf) table_.add(pair.name, "model_crf", flow_row(r.crf->flow, pair), unary_ms + r.crf_ms);
     if (!s_.baselines) return;
-    start = Clock::now();
+    const auto start = Clock::now();
     const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second);
     const double dis_ms = elapsed_ms(start);
     table_.add(pair.name, "dis", flow_row(dis, pair), dis_ms);
   }
 
   void change(const datasets::GroundTruthPair& pair, int threshold) {
-    auto start = Clock::now();
-    const std::vector<CandidateOffset> candidates = change_candidates();
-    const std::vector<float> cost = matcher_.cost_volume(pair.first, pair.second, candidates);
-    const cv::Mat model = change_probability(cost, pair.first.cols, pair.first.rows) > 0.5;
-    add_change(pair, "model", model, elapsed_ms(start));
+    const MatchResult r = match_pair(matcher_, pair.first, pair.second, change_spec(), {});
+    add_change(pair, "model", r.change > 0.5, r.timings.features_ms + r.timings.volume_ms);
     if (!s_.baselines) return;
-    start = Clock::now();
+    const auto start = Clock::now();
     const cv::Mat absdiff = evaluation::threshold_difference(evaluation::colour_difference(pair.first, pair.second), threshold);
     add_change(pair, "absdiff", absdiff, elapsed_ms(start));
   }
@@ -217,10 +216,11 @@ int run_eval(std::span<char* const> args) {
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
                         "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
                         "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
-                        "optical flow, or a thresholded colour difference. Stereo --crf adds the regularised\n"
-                        "disparity ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes);\n"
-                        "--crf-lrc its left-right check ('model_crf_lrc', unconfirmed pixels as holes). Flow --crf adds\n"
-                        "the regularised flow ('model_crf'; the CRF over the candidate vectors, no planes).");
+                        "optical flow, or a thresholded colour difference. Stereo is regularised as `stereo` regularises\n"
+                        "it ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes; --no-crf\n"
+                        "for the unary alone); --crf-lrc adds its left-right check ('model_crf_lrc', unconfirmed\n"
+                        "pixels as holes). Flow --crf adds the regularised flow ('model_crf'; the CRF over the\n"
+                        "candidate vectors, no planes).");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
@@ -234,7 +234,12 @@ int run_eval(std::span<char* const> args) {
   parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
   parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
   parser.option("json", "FILE", "", "also write the rows as JSON Lines");
-  add_crf_options(parser, false);
+  parser.flag("sgm", "stereo: also the learned cost through semi-global matching ('model_sgm') and the learned cost\n"
+              "fused with census, --sgm-fusion of it ('fused_sgm'), both normalised (host/sgm/sgm_stereo.hpp)");
+  parser.option("sgm-p1", "P", std::to_string(kNormalisedP1), "--sgm: SGM's small penalty, on the normalised 0..254 scale");
+  parser.option("sgm-p2", "P", std::to_string(kNormalisedP2), "--sgm: SGM's large penalty (adapted to the intensity step)");
+  parser.option("sgm-fusion", "L", "0.25", "--sgm: the learned cost's share in 'fused_sgm'");
+  add_crf_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
 
   EvalSettings s;
@@ -253,15 +258,18 @@ int run_eval(std::span<char* const> args) {
     s.max_disparity = parser.get_int("max-disparity");
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
   }
-  const CrfSelection crf = crf_on_request(parser, parser.get("mode"));
-  s.crf = crf.params;
-  s.crf_left_right_check = crf.left_right_check;
+  s.regularisation = regularisation_from_options(parser, s.task);
+  s.sgm = parser.is_set("sgm");
+  if (s.sgm && s.task != datasets::Task::stereo) throw cli::UsageError("eval: --sgm is for --mode stereo");
+  s.sgm_params = {parser.get_int("sgm-p1"), parser.get_int("sgm-p2")};
+  if (s.sgm_params.p1 < 0 || s.sgm_params.p2 < s.sgm_params.p1 || s.sgm_params.p2 > 7936)
+    throw cli::UsageError("eval: the SGM penalties need 0 <= --sgm-p1 <= --sgm-p2 <= 7936");
+  s.fusion = static_cast<float>(parser.get_double("sgm-fusion"));
+  if (!(s.fusion >= 0.0f && s.fusion <= 1.0f)) throw cli::UsageError("eval: --sgm-fusion must lie in [0, 1]");
 
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser), "eval");
-  MatcherOptions options;
-  options.path = path.path;
-  if (!path.devices.empty()) options.device = path.devices.front();
+  const MatcherOptions options = matcher_options(path);
   const Matcher matcher(model::load_model(parser.get("model")), options);
   std::printf("eval: %zu %s pairs in %s, model %s (%zu stumps), path %s, scale %g\n", entries.size(),
               parser.get("mode").c_str(), s.data.c_str(), parser.get("model").c_str(), matcher.model().stumps.size(),

@@ -3,7 +3,6 @@
 
 #include "host/datasets/readers.hpp"
 #include "host/datasets/scaling.hpp"
-#include "host/io/pfm.hpp"
 #include "tools/commands.hpp"
 #include "tools/crf_options.hpp"
 #include "tools/matching.hpp"
@@ -29,7 +28,7 @@ void add_pair_options(cli::ArgParser& parser) {
 // The accuracy rows of `stereo --truth`: the truth is at the inputs' full size and is
 // resized with them (nearest known pixel, disparities times the width ratio).
 void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::Mat& truth_full,
-                         const std::string& truth_path, const OutputSettings& settings) {
+                         const std::string& truth_path) {
   if (truth_full.size() != r.full_size)
     throw std::runtime_error(truth_path + ": is " + std::to_string(truth_full.cols) + "x" + std::to_string(truth_full.rows) +
                              " but the images are " + std::to_string(r.full_size.width) + "x" +
@@ -40,14 +39,13 @@ void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::
   ScoreTable table("stereo", stereo_score_columns(/*masked_regions=*/false));  // one image, no masks
   table.print_header();
   const std::string pair = std::filesystem::path(r.first_path).stem().string();
-  const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.cost};
+  const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.result.cost};
   add_model_rows(table, pair, volume, truth, -1.0);
-  // The regularised disparities as written, so the rows score exactly the files.
-  const auto add_written = [&](const char* method, const char* file) {
-    add_disparity_row(table, pair, method, io::read_pfm((std::filesystem::path(r.out_dir) / file).string()), truth, -1.0);
-  };
-  if (settings.crf) add_written("model_crf", "disparity_crf.pfm");
-  if (settings.crf_left_right_check) add_written("model_crf_lrc", "disparity_crf_lrc.pfm");
+  // The regularised disparities as disparity_crf*.pfm hold them (PFM keeps float32 exactly).
+  if (const auto& crf = r.result.crf) {
+    add_disparity_row(table, pair, "model_crf", crf->disparity, truth, -1.0);
+    if (!crf->left_right_checked.empty()) add_disparity_row(table, pair, "model_crf_lrc", crf->left_right_checked, truth, -1.0);
+  }
   add_stereo_baseline_rows(table, pair, r.first, r.second, std::max(spec.d_max, 0), truth);
 }
 
@@ -66,20 +64,18 @@ int run_stereo(std::span<char* const> args) {
   parser.option("truth", "FILE", "", "ground-truth disparity PNG (8 or 16 bit, 0 unknown): print bad-pixel rates of the\n"
                 "model, StereoSGBM and StereoBM against it");
   parser.option("truth-scale", "K", "1", "disparity = --truth value / K, in pixels of the full-size images");
-  add_crf_options(parser, true);
+  add_crf_options(parser, Task::stereo);
   if (!parser.parse(args, std::cout)) return 0;
-  const MatchSpec spec = spec_from_options(parser, "stereo");
-  OutputSettings settings = output_settings_from_options(parser);
-  const CrfParams crf = crf_params(parser, "stereo");  // checked even when the CRF is off
-  if (crf_enabled(parser, true)) settings.crf = crf;
-  settings.crf_left_right_check = crf_left_right_check(parser, settings.crf.has_value());
+  const MatchSpec spec = spec_from_options(parser, Task::stereo);
+  const OutputFiles files = output_files_from_options(parser);
+  const Regularisation regularisation = regularisation_from_options(parser, Task::stereo);
   const double truth_scale = parser.get_double("truth-scale");
   if (!(truth_scale > 0.0)) throw cli::UsageError("stereo: --truth-scale must be positive");
   // Read before the (long) matching, so that a bad file fails at once.
   const std::string truth_path = parser.get("truth");
   const cv::Mat truth_full = truth_path.empty() ? cv::Mat() : datasets::read_grey_disparity(truth_path, truth_scale);
-  return run_match_command(parser, spec, settings, [&](const MatchedPair& r) {
-    if (!truth_full.empty()) score_against_truth(r, spec, truth_full, truth_path, settings);
+  return run_match_command(parser, spec, files, regularisation, [&](const MatchedPair& r) {
+    if (!truth_full.empty()) score_against_truth(r, spec, truth_full, truth_path);
   });
 }
 
@@ -93,11 +89,10 @@ int run_flow(std::span<char* const> args) {
                         "and preview_crf.png.");
   add_pair_options(parser);
   add_flow_range_options(parser);
-  add_crf_options(parser, false, "flow_crf.flo, preview_crf.png; --crf-sigma-pln in flow steps");
+  add_crf_options(parser, Task::flow);
   if (!parser.parse(args, std::cout)) return 0;
-  OutputSettings settings = output_settings_from_options(parser);
-  settings.crf = flow_crf_params(parser);
-  return run_match_command(parser, spec_from_options(parser, "flow"), settings);
+  const Regularisation regularisation = regularisation_from_options(parser, Task::flow);
+  return run_match_command(parser, spec_from_options(parser, Task::flow), output_files_from_options(parser), regularisation);
 }
 
 int run_change(std::span<char* const> args) {
@@ -108,7 +103,7 @@ int run_change(std::span<char* const> args) {
                         "(probability x 255) and preview.png.");
   add_pair_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, spec_from_options(parser, "change"), output_settings_from_options(parser));
+  return run_match_command(parser, spec_from_options(parser, Task::change), output_files_from_options(parser), {});
 }
 
 }  // namespace matchboost::tools

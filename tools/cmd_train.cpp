@@ -75,10 +75,6 @@ int run_train(std::span<char* const> args) {
   parser.option("surface-reach", "PX", "24", "stereo: that surface's pixel lies within this many pixels, per axis");
   parser.option("flow-range", "R", "16", "flow: negatives' components in [-R, R]");
   parser.option("change-per-pair", "N", "20000", "change: pixels drawn per pair, either class");
-  parser.option("hard-negative-rounds", "LIST", "",
-                "stereo: before each of these rounds (comma-separated, ascending), run the classifier so far over\n"
-                "every disparity of the training pairs and add the best-scoring wrong ones as negatives");
-  parser.option("hard-negatives", "N", "1", "stereo: hard negatives added per positive at each of those rounds");
   parser.flag("second-views", "stereo: also train on every pair seen from its second camera, mirrored, where the\n"
               "dataset has that view's disparity (Middlebury 2005/2006 disp5.png)");
   parser.option("cell", "N", "4", "bags of words: integral images sub-sampled N x N, rectangles in N-pixel cells (paper: 4)");
@@ -144,14 +140,6 @@ int run_train(std::span<char* const> args) {
   if (config.rectangles.max_offset_cells < 0 || config.rectangles.max_offset_pixels < 0 ||
       config.rectangles.max_size_cells < 1 || config.rectangles.max_size_pixels < 1)
     throw cli::UsageError("train: rectangle offsets must be at least 0 and sizes at least 1");
-  for (const int round : parser.get_int_list("hard-negative-rounds")) {
-    if (round < 1 || (!config.hard_negatives.rounds.empty() && round <= config.hard_negatives.rounds.back()))
-      throw cli::UsageError("train: --hard-negative-rounds must list ascending rounds of at least 1, got '" +
-                            parser.get("hard-negative-rounds") + "'");
-    config.hard_negatives.rounds.push_back(round);
-  }
-  config.hard_negatives.per_positive = parser.get_int("hard-negatives");
-  if (config.hard_negatives.per_positive < 1) throw cli::UsageError("train: --hard-negatives must be at least 1");
   if (config.boost.rounds < 1 || config.boost.dimensions_per_round < 1 || config.boost.max_thresholds < 1 ||
       config.rectangles.rectangles_per_representation < 1)
     throw cli::UsageError("train: --rounds, --dimensions, --thresholds and --rectangles must be at least 1");
@@ -166,8 +154,6 @@ int run_train(std::span<char* const> args) {
   const bool second_views = parser.is_set("second-views");
   if (second_views && config.task != datasets::Task::stereo)
     throw cli::UsageError("train: --second-views is for --mode stereo");
-  if (!config.hard_negatives.rounds.empty() && config.task != datasets::Task::stereo)
-    throw cli::UsageError("train: --hard-negative-rounds is for --mode stereo");
   config.data = parser.get("data") + " at scale " + parser.get("scale") + (second_views ? ", with second views" : "");
   for (const std::string& folder : folders)
     for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task)) {
@@ -229,10 +215,6 @@ int run_train(std::span<char* const> args) {
                   duration(eta).c_str());
       std::fflush(stdout);
     }
-  };
-  callbacks.on_mined = [&](int round, std::size_t mined) {
-    std::printf("%s  before round %d: %zu hard negatives mined (%.0f s)\n", terminal ? "\n" : "", round, mined, seconds());
-    std::fflush(stdout);
   };
   const training::TrainRun run = training::train_matching_model(pairs, std::move(codebooks), config, checkpoint,
                                                                 checkpoint_every, callbacks, [] { return g_stop_requested.load(); });

@@ -1,37 +1,24 @@
 #pragma once
-// The CRF options of `matchboost stereo`, `flow`, `batch` and `eval` (--crf and its parameters).
+// The CRF options of `matchboost stereo`, `flow`, `batch` and `eval` (--crf, --no-crf and
+// the CRF's parameters), read into the library's Regularisation. Each default is the
+// library's: default_regularisation (whether a mode is regularised), CrfParams (stereo's
+// parameters) and flow_crf_defaults (flow's weight).
 
-#include "kernels_ref/mean_field.hpp"
+#include "host/pipeline/match_pair.hpp"
 #include "tools/cli.hpp"
 
 #include <optional>
-#include <string>
 
 namespace matchboost::tools {
 
-// `on_by_default`: whether the command regularises without --crf (stereo does; batch and
-// eval, whose users ask for the raw volume or the unary scores first, do not).
-// `outputs`: the files the CRF adds, for --crf's help.
-void add_crf_options(cli::ArgParser& parser, bool on_by_default,
-                     const std::string& outputs = "disparity_crf.pfm, confidence.png, preview_crf.png");
-// --crf: true, --no-crf: false, neither: on_by_default; UsageError for both.
-bool crf_enabled(const cli::ArgParser& parser, bool on_by_default);
-// --crf-lrc; UsageError when it is set but the CRF is off.
-bool crf_left_right_check(const cli::ArgParser& parser, bool crf_on);
-// UsageError for non-positive widths or weights or a negative iteration count.
-// --crf-weight auto takes the weight chosen for `mode` ("stereo" or "flow").
-CrfParams crf_params(const cli::ArgParser& parser, const std::string& mode);
-// Flow's CRF (off by default): its parameters with --crf, none without; UsageError for
-// planarity or --crf-lrc, which are for stereo.
-std::optional<CrfParams> flow_crf_params(const cli::ArgParser& parser);
+// `task`: the one task of the command, or none for a command of any (batch and eval
+// take --mode), for the help texts.
+void add_crf_options(cli::ArgParser& parser, std::optional<Task> task = std::nullopt);
 
-// The CRF of a command that regularises only with --crf (batch, eval) in `mode`: stereo's
-// parameters and left-right check, flow's (above); UsageError "<command>: --crf is for
-// --mode stereo or flow" for another mode.
-struct CrfSelection {
-  std::optional<CrfParams> params;
-  bool left_right_check = false;
-};
-CrfSelection crf_on_request(const cli::ArgParser& parser, const std::string& mode);
+// The regularisation the options ask for in `task`: --crf on, --no-crf off, neither the
+// mode's default; the parameters are checked even when the CRF is off. UsageError for
+// --crf with --no-crf, non-positive widths or weights, a negative iteration count, the
+// CRF on change, planes or --crf-lrc outside stereo, and --crf-lrc without the CRF.
+Regularisation regularisation_from_options(const cli::ArgParser& parser, Task task);
 
 }  // namespace matchboost::tools

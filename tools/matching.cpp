@@ -57,20 +57,19 @@ void add_flow_range_options(cli::ArgParser& parser) {
   parser.option("flow-stride", "S", "1", "spacing of the flow candidates, pixels");
 }
 
-MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mode) {
-  if (mode == "stereo") {
+MatchSpec spec_from_options(const cli::ArgParser& parser, Task task) {
+  if (task == Task::stereo) {
     const int d_min = parser.get_int("min-disparity"), d_max = parser.get_int("max-disparity");
     if (d_max < d_min) throw cli::UsageError(parser.command() + ": --max-disparity is below --min-disparity");
     return stereo_spec(d_min, d_max);
   }
-  if (mode == "flow") {
+  if (task == Task::flow) {
     const int range = parser.get_int("flow-range"), stride = parser.get_int("flow-stride");
     if (range < 0 || stride < 1)
       throw cli::UsageError(parser.command() + ": --flow-range must be >= 0 and --flow-stride >= 1");
     return flow_spec(range, stride);
   }
-  if (mode == "change") return change_spec();
-  throw cli::UsageError(parser.command() + ": --mode is stereo, flow or change, got '" + mode + "'");
+  return change_spec();
 }
 
 PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<std::string> devices) {
@@ -99,9 +98,9 @@ PathChoice choose_and_announce_path(const PathRequest& request, const std::strin
   return choice;
 }
 
-OutputSettings output_settings_from_options(const cli::ArgParser& parser) {
+OutputFiles output_files_from_options(const cli::ArgParser& parser) {
   const bool half = parser.get_choice("volume-dtype", {"float32", "float16"}) == 1;
-  return {half ? io::NpyDtype::float16 : io::NpyDtype::float32, !parser.is_set("no-volume"), std::nullopt};
+  return {half ? io::NpyDtype::float16 : io::NpyDtype::float32, !parser.is_set("no-volume")};
 }
 
 std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
@@ -115,18 +114,16 @@ void add_scale_option(cli::ArgParser& parser) {
   parser.option("scale", "F", "1", "resize both images by F before matching (INTER_AREA when shrinking); outputs at that size");
 }
 
-int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputSettings& settings,
-                      const std::function<void(const MatchedPair&)>& after) {
-  const std::string& mode = spec.mode;
+int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputFiles& files,
+                      const Regularisation& regularisation, const std::function<void(const MatchedPair&)>& after) {
+  const std::string mode = datasets::task_name(spec.task);
   const std::string model_path = required_option(parser, mode, "model", "FILE");
   const std::string out_dir = required_option(parser, mode, "out", "DIR");
   const double scale = parser.get_double("scale");
   if (!(scale > 0.0)) throw cli::UsageError(mode + ": --scale must be positive");
   const std::string left_path = parser.positional_value(0), right_path = parser.positional_value(1);
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser), mode);
-  MatcherOptions options;
-  options.path = path.path;
-  if (!path.devices.empty()) options.device = path.devices.front();
+  const MatcherOptions options = matcher_options(path);
 
   StageClock clock;
   std::printf("%s: %s %s\n", mode.c_str(), left_path.c_str(), right_path.c_str());
@@ -150,7 +147,7 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
 
   const bool terminal = isatty(fileno(stdout)) != 0;
   MatchTimings timings;
-  const std::vector<float> cost = matcher.cost_volume(
+  std::vector<float> cost = matcher.cost_volume(
       left, right, spec.candidates,
       [&](int, int row_end) {
         if (!terminal) return;
@@ -161,15 +158,15 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
   if (terminal) std::printf("\n");
   std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
   clock.restart();
-
-  const std::string summary =
-      write_match_outputs(out_dir, spec, settings,
-                          {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, path.reason,
-                           scale, matcher.context()},
-                          left, right, cost);
-  clock.lap("outputs");  // the disparity, validation and, with --crf, the mean field, then the files
-  std::printf("%s: %s; outputs in %s\n", mode.c_str(), summary.c_str(), out_dir.c_str());
-  if (after) after({left, right, full_size, left_path, out_dir, cost});
+  MatchResult result = derive_match_result(spec, std::move(cost), left, right, regularisation, matcher.context());
+  result.timings = timings;
+  clock.lap(regularisation.crf ? "decisions" : "wta");  // winner-take-all, validity and, with --crf, the mean field
+  write_pair_outputs(out_dir, result, files,
+                     {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, path.reason,
+                      scale});
+  clock.lap("outputs");
+  std::printf("%s: %s; outputs in %s\n", mode.c_str(), result.summary().c_str(), out_dir.c_str());
+  if (after) after({left, right, full_size, left_path, out_dir, result});
   return 0;
 }
 

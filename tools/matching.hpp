@@ -3,8 +3,8 @@
 // model, output and evaluation-path options, the candidate ranges of each mode, and the
 // single-pair run (read the pair and the model, compute the volume, write the outputs).
 
-#include "host/match_outputs.hpp"
-#include "host/matcher.hpp"
+#include "host/pipeline/match_pair.hpp"
+#include "host/pipeline/pair_outputs.hpp"
 #include "tools/cli.hpp"
 
 #include <opencv2/core.hpp>
@@ -17,14 +17,14 @@ namespace matchboost::tools {
 
 // --model, --out, --volume-dtype, --no-volume.
 void add_model_and_output_options(cli::ArgParser& parser);
-// --path and --device: where the kernels run (host/compute_path.hpp).
+// --path and --device: where the kernels run (host/pipeline/compute_path.hpp).
 void add_path_options(cli::ArgParser& parser);
 // --min-disparity, --max-disparity / --flow-range, --flow-stride.
 void add_stereo_range_options(cli::ArgParser& parser);
 void add_flow_range_options(cli::ArgParser& parser);
 
-// The spec of `mode` from the range options (UsageError for a bad range or mode).
-MatchSpec spec_from_options(const cli::ArgParser& parser, const std::string& mode);
+// The spec of `task` from the range options (UsageError for a bad range).
+MatchSpec spec_from_options(const cli::ArgParser& parser, Task task);
 // What --path and --device ask for (UsageError for an unknown path); `devices`, when
 // not empty, replaces --device's one selector (batch --devices).
 PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<std::string> devices = {});
@@ -32,7 +32,7 @@ PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<
 // UsageError when it contradicts itself.
 PathChoice choose_and_announce_path(const PathRequest& request, const std::string& command);
 // --volume-dtype and --no-volume (UsageError for an unknown dtype).
-OutputSettings output_settings_from_options(const cli::ArgParser& parser);
+OutputFiles output_files_from_options(const cli::ArgParser& parser);
 // --model and --out, both required (UsageError).
 std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
                             const std::string& value_name);
@@ -45,13 +45,14 @@ struct MatchedPair {
   cv::Mat first, second;  // as matched (after --scale)
   cv::Size full_size;     // as read
   std::string first_path, out_dir;
-  std::span<const float> cost;
+  const MatchResult& result;
 };
 
 // `matchboost stereo|flow|change LEFT RIGHT`: reads the pair (resized by --scale) and
-// --model, computes the volume on the chosen path with per-stage timings, writes every
-// output into --out (as `settings` say), then calls `after` (if any).
-int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputSettings& settings,
-                      const std::function<void(const MatchedPair&)>& after = {});
+// --model, computes the volume on the chosen path and derives the results with
+// per-stage timings, writes every output into --out (as `files` say), then calls
+// `after` (if any).
+int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputFiles& files,
+                      const Regularisation& regularisation, const std::function<void(const MatchedPair&)>& after = {});
 
 }  // namespace matchboost::tools

@@ -1,5 +1,5 @@
 #pragma once
-// The --mode stereo|flow|change option of the commands that work on datasets (train, eval).
+// The --mode stereo|flow|change option of the commands that take any task (train, eval, batch).
 
 #include "host/datasets/dataset.hpp"
 #include "tools/cli.hpp"

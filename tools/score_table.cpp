@@ -1,7 +1,7 @@
 #include "tools/score_table.hpp"
 
 #include "host/io/atomic_file.hpp"
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
 
 #include <algorithm>
 #include <cmath>

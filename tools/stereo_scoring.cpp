@@ -2,6 +2,7 @@
 
 #include "host/evaluation/baselines.hpp"
 #include "host/evaluation/hole_filling.hpp"
+#include "host/sgm/sgm_stereo.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -63,14 +64,15 @@ void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolu
 
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
                               int max_disparity, const evaluation::StereoTruth& truth) {
-  auto start = std::chrono::steady_clock::now();
-  const cv::Mat sgbm = evaluation::sgbm_disparity(left, right, max_disparity);
-  const double sgbm_ms = elapsed_ms(start);
-  table.add(pair, "sgbm", stereo_score_row(sgbm, truth), sgbm_ms);
-  start = std::chrono::steady_clock::now();
-  const cv::Mat bm = evaluation::bm_disparity(left, right, max_disparity);
-  const double bm_ms = elapsed_ms(start);
-  table.add(pair, "bm", stereo_score_row(bm, truth), bm_ms);
+  const auto add = [&](const char* method, const auto& run) {
+    const auto start = std::chrono::steady_clock::now();
+    const cv::Mat disparity = run();
+    const double ms = elapsed_ms(start);
+    table.add(pair, method, stereo_score_row(disparity, truth), ms);
+  };
+  add("census_sgm", [&] { return census_sgm_disparity(left, right, max_disparity); });
+  add("sgbm", [&] { return evaluation::sgbm_disparity(left, right, max_disparity); });
+  add("bm", [&] { return evaluation::bm_disparity(left, right, max_disparity); });
 }
 
 void add_mean_rows(ScoreTable& table) {

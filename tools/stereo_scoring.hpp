@@ -3,8 +3,8 @@
 // and `matchboost stereo --truth` both do: density of the raw map, holes filled as the
 // KITTI devkit fills them, then the bad-pixel rates and mean absolute errors; and the
 // OpenCV baselines (StereoSGBM, StereoBM) run and scored on the same pair.
-#include "host/disparity.hpp"
 #include "host/evaluation/metrics.hpp"
+#include "host/pipeline/disparity.hpp"
 #include "tools/score_table.hpp"
 
 #include <opencv2/core.hpp>
@@ -31,7 +31,8 @@ void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolu
 // A row for any other disparity map (e.g. "model_crf", the regularised one).
 void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
                        const evaluation::StereoTruth& truth, double milliseconds);
-// Runs StereoSGBM and StereoBM over 0..max_disparity and adds their rows "sgbm", "bm".
+// Runs census + SGM (host/sgm/sgm_stereo.hpp), StereoSGBM and StereoBM over
+// 0..max_disparity and adds their rows "census_sgm", "sgbm", "bm".
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,
                               int max_disparity, const evaluation::StereoTruth& truth);
 

@@ -3,7 +3,7 @@
 #include "host/batch/completion.hpp"
 #include "host/datasets/scaling.hpp"
 #include "host/io/image_input.hpp"
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
 #include "host/model/model.hpp"
 
 #include <unistd.h>
@@ -12,7 +12,6 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <csignal>
 #include <deque>
 #include <exception>
 #include <filesystem>
@@ -35,8 +34,8 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 // with other settings (another mode, --no-volume) leaves no stale file behind.
 std::vector<std::string> every_output_name() {
   std::vector<std::string> names;
-  for (const char* mode : {"stereo", "flow", "change"})
-    for (const std::string& name : match_output_files(mode, OutputSettings{io::NpyDtype::float32, true, CrfParams{}, true}))
+  for (const Task task : {Task::stereo, Task::flow, Task::change})
+    for (const std::string& name : pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true}))
       if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
@@ -92,7 +91,7 @@ class BatchRun {
   BatchRun(const BatchOptions& options, std::vector<const ManifestPair*> pairs, BatchReporter& reporter,
            std::string model_hash)
       : options_(options), pairs_(std::move(pairs)), reporter_(reporter), model_hash_(std::move(model_hash)),
-        output_names_(match_output_files(options.spec.mode, options.output)) {}
+        output_names_(pair_output_files(options.spec.task, options.output, options.regularisation)) {}
 
   // Runs one worker on `matcher` until the pairs run out or the batch stops.
   void work(int worker, const Matcher& matcher) {
@@ -209,27 +208,28 @@ class BatchRun {
       }
       job.prepared.reset();  // the stacks are large; free them before writing
       if (r.result == PairResult::done) {
+        // Timed with the writing, as the decisions and the CRF always were.
         const auto start = std::chrono::steady_clock::now();
-        write(job, cost, matcher);  // errors here stop the batch
+        const matchboost::MatchResult result = derive_match_result(options_.spec, std::move(cost), job.first, job.second,
+                                                                   options_.regularisation, matcher.context());
+        write(job, result, matcher);  // errors here stop the batch
         r.write_ms = ms_since(start);
       }
     }
     reporter_.pair(r);
-    if (r.result == PairResult::done && options_.kill_after_pairs > 0 && ++recorded_ >= options_.kill_after_pairs)
-      std::raise(SIGKILL);
+    if (options_.on_pair_reported) options_.on_pair_reported(r);
   }
 
-  void write(const Job& job, std::span<const float> cost, const Matcher& matcher) {
+  void write(const Job& job, const matchboost::MatchResult& result, const Matcher& matcher) {
     const std::string folder = folder_of(*job.pair);
     std::error_code error;
     fs::create_directories(folder, error);
     if (error || !fs::is_directory(folder))
       throw std::runtime_error(folder + ": cannot create the pair's output folder: " + error.message());
     clear_pair_folder(folder, every_output_name());
-    write_match_outputs(folder, options_.spec, options_.output,
-                        {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
-                         options_.path_reason, options_.scale, matcher.context()},
-                        job.first, job.second, cost);
+    write_pair_outputs(folder, result, options_.output,
+                       {job.pair->first_path, job.pair->second_path, options_.model_path, model_hash_, matcher.path(),
+                        options_.path_reason, options_.scale});
     write_completion_record(folder, job.pair->name, job.settings, output_names_);
   }
 
@@ -247,7 +247,6 @@ class BatchRun {
   std::vector<std::string> output_names_;
   std::atomic<std::size_t> next_{0};
   std::atomic<bool> stop_{false};
-  std::atomic<int> recorded_{0};
   std::mutex failure_mutex_;
   std::exception_ptr failure_;
 };
@@ -266,8 +265,8 @@ namespace {
 
 // Every parameter of the CRF, so that changing any one redoes the pair. The left-right
 // check is recorded only when on, so the settings of earlier runs stay what they were.
-std::string crf_settings_json(const OutputSettings& output) {
-  const std::optional<CrfParams>& crf = output.crf;
+std::string crf_settings_json(const Regularisation& regularisation) {
+  const std::optional<CrfParams>& crf = regularisation.crf;
   if (!crf) return "false";
   JsonObject json;
   json.add_exact("sigma_app", crf->sigma_app)
@@ -280,7 +279,7 @@ std::string crf_settings_json(const OutputSettings& output) {
       .add("ransac_samples", crf->ransac_samples)
       .add("ransac_hypotheses", crf->ransac_hypotheses)
       .add("seed", static_cast<long long>(crf->seed));
-  if (output.crf_left_right_check) json.add("left_right_check", true);
+  if (regularisation.left_right_check) json.add("left_right_check", true);
   return json.str();
 }
 
@@ -288,7 +287,7 @@ std::string crf_settings_json(const OutputSettings& output) {
 
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
   return JsonObject()
-      .add("mode", options.spec.mode)
+      .add("mode", datasets::task_name(options.spec.task))
       .add("first", pair.first_path)
       .add("second", pair.second_path)
       .add("model", options.model_path)
@@ -298,14 +297,15 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add("volume", options.output.write_volume)
       .add("path", compute_path_name(options.path))
       .add_exact("scale", options.scale)
-      .add_raw("crf", crf_settings_json(options.output))
+      .add_raw("crf", crf_settings_json(options.regularisation))
       .str();
 }
 
 BatchTotals run_batch(const BatchOptions& options) {
   if (options.devices.empty()) throw std::invalid_argument("batch: no devices");
   if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
-  if (options.output.crf && options.spec.mode == "change") throw std::invalid_argument("batch: the CRF is for stereo and flow");
+  if (options.regularisation.crf && options.spec.task == Task::change)
+    throw std::invalid_argument("batch: the CRF is for stereo and flow");
   datasets::scaled_size(cv::Size(1, 1), options.scale);  // std::invalid_argument unless finite and positive
   for (const ManifestPair& pair : options.pairs)
     if (pair.name == kLogFolderName)
@@ -351,9 +351,9 @@ BatchTotals run_batch(const BatchOptions& options) {
                      .add("shard_source", options.shard.source)
                      .add("manifest_pairs", static_cast<long long>(options.pairs.size()))
                      .add("pairs", static_cast<long long>(mine.size()))
-                     .add("mode", options.spec.mode)
+                     .add("mode", datasets::task_name(options.spec.task))
                      .add("scale", options.scale)
-                     .add("crf", options.output.crf.has_value())
+                     .add("crf", options.regularisation.crf.has_value())
                      .add("path", compute_path_name(options.path))
                      .add("path_reason", options.path_reason)
                      .add("model", options.model_path)

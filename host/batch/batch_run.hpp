@@ -16,9 +16,10 @@
 #include "host/batch/manifest.hpp"
 #include "host/batch/report.hpp"
 #include "host/batch/shard.hpp"
-#include "host/match_outputs.hpp"
-#include "host/matcher.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "host/pipeline/pair_outputs.hpp"
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,8 @@ struct BatchOptions {
   std::string position_label = "line";
   Shard shard;
   MatchSpec spec;
-  OutputSettings output;     // with a CRF: stereo or flow
+  OutputFiles output;
+  Regularisation regularisation;  // a CRF: stereo or flow
   double scale = 1.0;        // both images resized by this before matching (datasets::scaled_size)
   std::string model_path;
   std::string out_dir;
@@ -46,9 +48,9 @@ struct BatchOptions {
   int prepare_threads = 1;               // per worker (prefetch >= 1): pairs prepared at the same time
   std::string log_path;                  // "" = <out>/batch-logs/shard-K-of-N.jsonl
   bool terminal = false;                 // progress bar instead of plain lines
-  // Test hook (MATCHBOOST_TEST_KILL_AFTER_PAIRS): the process SIGKILLs itself once this
-  // many pairs have been recorded done, as a crash or `kill -9` would stop it. 0 = never.
-  int kill_after_pairs = 0;
+  // Called after each pair is reported (a done pair is then recorded in its done.json),
+  // on the thread of the worker that ran it, so possibly on several threads at once.
+  std::function<void(const PairReport&)> on_pair_reported;
 };
 
 // The settings a pair's completion record holds (completion.hpp): everything that

@@ -2,7 +2,7 @@
 
 #include "host/codebook/codebook.hpp"
 #include "host/io/atomic_file.hpp"
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
 
 #include <cstdio>
 #include <filesystem>

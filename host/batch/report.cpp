@@ -1,6 +1,6 @@
 #include "host/batch/report.hpp"
 
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

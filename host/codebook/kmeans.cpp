@@ -1,7 +1,7 @@
 #include "host/codebook/kmeans.hpp"
 
-#include "host/codebook/splitmix64.hpp"
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <limits>

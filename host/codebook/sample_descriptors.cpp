@@ -1,6 +1,6 @@
 #include "host/codebook/sample_descriptors.hpp"
 
-#include "host/codebook/splitmix64.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <numeric>

@@ -5,7 +5,7 @@
 // separately drawn samples. Shared by `matchboost codebooks` and `matchboost train`.
 #include "host/codebook/codebook.hpp"
 #include "host/codebook/kmeans.hpp"
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 
 #include <opencv2/core.hpp>
 

@@ -1,7 +1,7 @@
 #include "host/crf/device_lattice.hpp"
 
-#include "host/channel_chunks.hpp"
 #include "host/crf/device_transfer.hpp"
+#include "host/stack/channel_chunks.hpp"
 
 #include <algorithm>
 #include <array>

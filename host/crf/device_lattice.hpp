@@ -1,5 +1,5 @@
 #pragma once
-// The permutohedral lattice filter on the Vulkan device (shaders/lattice_splat.comp,
+// The permutohedral lattice filter on the Vulkan device (shaders/crf/lattice_splat.comp,
 // lattice_blur.comp, lattice_slice.comp): the normalised filter of
 // kernels_ref/permutohedral.hpp with the same arithmetic in the same order, so that on a
 // device with IEEE float addition, multiplication and division (lavapipe) it gives the

@@ -1,8 +1,8 @@
 #include "host/crf/device_mean_field.hpp"
 
-#include "host/channel_chunks.hpp"
-#include "host/crf/device_transfer.hpp"
 #include "crf_messages.inc"
+#include "host/crf/device_transfer.hpp"
+#include "host/stack/channel_chunks.hpp"
 
 #include <algorithm>
 #include <array>
@@ -92,7 +92,7 @@ DeviceMeanField::DeviceMeanField(const vk::Context& context, const CrfImage& ima
                              std::to_string(budget) + "; use the CPU reference");
   if (params.label_columns > 0) {
     // A grid target gathers 2 reach + 1 sources along one axis per pass
-    // (shaders/crf_grid_messages.comp).
+    // (shaders/crf/crf_grid_messages.comp).
     if (params.planarity || labels % params.label_columns != 0)
       throw std::invalid_argument("device mean field: " + std::to_string(labels) + " labels are no grid " +
                                   std::to_string(params.label_columns) + " wide without planes");

@@ -2,9 +2,9 @@
 // Mean field of the stereo CRF (kernels_ref/mean_field.hpp) on the Vulkan device: the
 // marginals stay on the device across iterations; each iteration filters them (and,
 // with planarity, their five position moments) on the lattice (host/crf/device_lattice.hpp),
-// turns the filtered values into messages (shaders/crf_messages.comp; on a label grid
-// shaders/crf_grid_messages.comp) and updates the
-// marginals (shaders/crf_update.comp).
+// turns the filtered values into messages (shaders/crf/crf_messages.comp; on a label grid
+// shaders/crf/crf_grid_messages.comp) and updates the
+// marginals (shaders/crf/crf_update.comp).
 //
 // What stays on the CPU: the lattice's construction (once, PermutohedralLattice) and,
 // with planarity, the RANSAC plane fit of every iteration (kernels_ref/local_planes.hpp):

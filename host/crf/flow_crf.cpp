@@ -1,8 +1,8 @@
 #include "host/crf/flow_crf.hpp"
 
 #include "host/crf/device_mean_field.hpp"
-#include "host/matcher.hpp"
-#include "host/volume_decisions.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "host/pipeline/volume_decisions.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -10,6 +10,12 @@
 #include <vector>
 
 namespace matchboost {
+
+CrfParams flow_crf_defaults() {
+  CrfParams params;
+  params.weight = 64.0f;
+  return params;
+}
 
 FlowCrfResult regularise_flow(std::span<const float> cost, const cv::Mat& first_bgr,
                               std::span<const CandidateOffset> candidates, const cv::Mat& valid,

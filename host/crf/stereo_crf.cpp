@@ -1,12 +1,8 @@
 #include "host/crf/stereo_crf.hpp"
 
 #include "host/crf/device_mean_field.hpp"
-#include "host/io/pfm.hpp"
-#include "host/io/png_bytes.hpp"
-#include "host/io/preview.hpp"
 
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -91,17 +87,6 @@ cv::Mat regularise_stereo_right_view(const StereoVolume& volume, const cv::Mat& 
   cv::flip(right_bgr, right_mirrored, 1);
   cv::flip(regularise_stereo(mirrored, right_mirrored, inverse_match_valid(mirrored), params, device).disparity, disparity, 1);
   return disparity;
-}
-
-void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max) {
-  const std::filesystem::path out(dir);
-  io::write_pfm((out / "disparity_crf.pfm").string(), result.disparity);
-  cv::Mat confidence;
-  result.confidence.convertTo(confidence, CV_8UC1, 255.0);
-  io::write_png((out / "confidence.png").string(), confidence);
-  // A single-disparity range still gets a valid colour scale.
-  io::write_png((out / "preview_crf.png").string(),
-                io::colourise_disparity(result.disparity, static_cast<float>(d_min), static_cast<float>(std::max(d_max, d_min + 1))));
 }
 
 }  // namespace matchboost

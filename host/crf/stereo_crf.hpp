@@ -3,7 +3,7 @@
 // planarity (kernels_ref/mean_field.hpp) over the disparities of the volume, with the
 // unary from the classifier and the kernels on the left image's colours.
 
-#include "host/disparity.hpp"
+#include "host/pipeline/disparity.hpp"
 #include "host/vk/context.hpp"
 #include "kernels_ref/mean_field.hpp"
 
@@ -62,8 +62,5 @@ StereoCrfResult regularise_stereo(const StereoVolume& volume, const cv::Mat& lef
 // disparities it confirms.
 cv::Mat regularise_stereo_right_view(const StereoVolume& volume, const cv::Mat& right_bgr, const CrfParams& params,
                                      const vk::Context* device = nullptr);
-
-// disparity_crf.pfm, confidence.png (confidence x 255) and preview_crf.png in `dir`.
-void write_stereo_crf_outputs(const std::string& dir, const StereoCrfResult& result, int d_min, int d_max);
 
 }  // namespace matchboost

@@ -15,15 +15,6 @@ const Layout* const kLayouts[] = {&kMiddlebury2006, &kMiddleburyV2, &kMiddlebury
                                   &kKitti2012,      &kKitti2015,    &kFlyingThings3d, &kSintel,
                                   &kMiddleburyFlow, &kFlyingChairs, &kCdnet,          &kLevir};
 
-const char* task_name(Task task) {
-  switch (task) {
-    case Task::stereo: return "stereo";
-    case Task::flow: return "flow";
-    case Task::change: return "change";
-  }
-  return "?";
-}
-
 // The name stem of a folder's pairs: its path below `root` with '/' as '_' (the root's
 // own name when it is the root).
 std::string name_base(const fs::path& root, const fs::path& folder) {
@@ -62,6 +53,15 @@ void check_read(const GroundTruthPair& pair, Task task, const PairEntry& entry) 
 }
 
 }  // namespace
+
+const char* task_name(Task task) {
+  switch (task) {
+    case Task::stereo: return "stereo";
+    case Task::flow: return "flow";
+    case Task::change: return "change";
+  }
+  return "?";
+}
 
 std::optional<Task> task_named(std::string_view mode) {
   for (const Task task : {Task::stereo, Task::flow, Task::change})

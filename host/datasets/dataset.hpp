@@ -2,6 +2,8 @@
 // Image pairs with ground truth, read from the field's dataset layouts (Middlebury
 // 2001-2006 and 2014, KITTI 2012/2015, MPI-Sintel, FlyingChairs, CDnet 2014, LEVIR-CD):
 // the one form that training (host/training/) and evaluation (`matchboost eval`) read.
+#include "host/datasets/task.hpp"
+
 #include <opencv2/core.hpp>
 
 #include <optional>
@@ -10,11 +12,6 @@
 #include <vector>
 
 namespace matchboost::datasets {
-
-enum class Task { stereo, flow, change };
-
-// The task a command's --mode names ("stereo", "flow", "change"); nullopt for any other.
-std::optional<Task> task_named(std::string_view mode);
 
 // One pair, decoded and scaled. Unknown ground truth is NaN (disparity, flow) or
 // kChangeUnknown (change); a mask that a layout does not provide is empty.

@@ -1,7 +1,7 @@
 #include "host/features/texton.hpp"
 
 #include "host/features/input_check.hpp"
-#include "host/parallel.hpp"
+#include "util/parallel.hpp"
 
 #include <opencv2/imgproc.hpp>
 

@@ -12,7 +12,7 @@
 // both sides, which takes two signed ones),
 //
 // where Phi^r(I, x)_i is the MEAN of channel i of one representation (Representation in
-// host/representation_stack.hpp) over rectangle r placed at x:
+// host/stack/representation_stack.hpp) over rectangle r placed at x:
 //
 //  * bags of words (texton_words .. selfsim_words): r is in cells of the bag-of-words
 //    grid (`cell` x `cell` pixels), relative to the cell holding x; channel i is visual
@@ -31,7 +31,7 @@
 // (shaders/include/stump.inc), not the model's.
 
 #include "host/codebook/codebook.hpp"
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 #include "kernels_ref/box_sum.hpp"
 
 #include <array>

@@ -1,6 +1,6 @@
 #include "host/model/random_model.hpp"
 
-#include "host/codebook/splitmix64.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <array>

@@ -4,8 +4,8 @@
 // stumps) with random parameters, the same for a seed on every platform.
 
 #include "host/codebook/codebook.hpp"
-#include "host/codebook/splitmix64.hpp"
 #include "host/model/model.hpp"
+#include "util/splitmix64.hpp"
 
 #include <cstdint>
 #include <vector>

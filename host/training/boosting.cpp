@@ -1,8 +1,8 @@
 #include "host/training/boosting.hpp"
 
-#include "host/codebook/splitmix64.hpp"
-#include "host/parallel.hpp"
 #include "host/training/stump_fit.hpp"
+#include "util/parallel.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -48,27 +48,6 @@ BoostState initial_state(const TrainingSet& set) {
   for (const MatchSample& s : set.samples()) state.weights.push_back(s.label > 0 ? positive : negative);
   state.losses.push_back(1.0);
   return state;
-}
-
-void reweight(const TrainingSet& set, std::span<const std::int64_t> responses, BoostState& state) {
-  const std::span<const MatchSample> samples = set.samples();
-  if (responses.size() != samples.size()) throw std::invalid_argument("reweighting: one response per sample expected");
-  // In the log domain first: exp(-y F) of a confident sample can be far from 1.
-  const double log_positive = std::log(0.5 / static_cast<double>(set.positives())),
-               log_negative = std::log(0.5 / static_cast<double>(set.negatives()));
-  std::vector<double> logs(samples.size());
-  double top = -std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const double margin = static_cast<double>(samples[i].label) * static_cast<double>(responses[i]) /
-                          static_cast<double>(model::kStumpOne);
-    logs[i] = (samples[i].label > 0 ? log_positive : log_negative) - margin;
-    top = std::max(top, logs[i]);
-  }
-  double total = 0.0;
-  state.weights.resize(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) total += state.weights[i] = std::exp(logs[i] - top);
-  for (double& w : state.weights) w /= total;
-  state.log_loss = top + std::log(total);
 }
 
 bool draws_bags_of_words(const BoostParams& params) {

@@ -56,12 +56,6 @@ bool draws_bags_of_words(const BoostParams& params);
 // The state before the first round: equal total weight per class, no stumps.
 BoostState initial_state(const TrainingSet& set);
 
-// `state` carried over to a training set that grew (hard negatives): the weights
-// recomputed from scratch as initial weight (equal total per class) times exp(-y F),
-// F = responses / kStumpOne the classifier so far, and the loss with them; stumps and
-// the loss history are kept, so the next round's loss is that of the larger set.
-void reweight(const TrainingSet& set, std::span<const std::int64_t> responses, BoostState& state);
-
 // A drawn dimension is absolute (model::Stump::absolute) with probability
 // absolute_fraction; with 0 the draws are those of a build without absolute stumps.
 //

@@ -1,6 +1,6 @@
 #include "host/training/match_samples.hpp"
 
-#include "host/codebook/splitmix64.hpp"
+#include "util/splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>

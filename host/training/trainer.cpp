@@ -1,7 +1,7 @@
 #include "host/training/trainer.hpp"
 
-#include "host/classifier.hpp"
-#include "host/json_writer.hpp"
+#include "host/io/json_writer.hpp"
+#include "host/stumps/classifier.hpp"
 #include "host/training/checkpoint.hpp"
 #include "host/training/training_set.hpp"
 
@@ -15,14 +15,6 @@ namespace matchboost::training {
 
 namespace {
 
-const char* task_name(datasets::Task t) {
-  switch (t) {
-    case datasets::Task::stereo: return "stereo";
-    case datasets::Task::flow: return "flow";
-    case datasets::Task::change: return "change";
-  }
-  return "?";
-}
 
 // What a checkpoint must agree with: the configuration, the codebooks and the pairs. Not
 // the number of rounds: round m does not depend on how many follow, so a run may be
@@ -62,7 +54,7 @@ std::string config_json(const TrainConfig& c) {
   const SamplingParams& s = c.sampling;
   const BoostParams& b = c.boost;
   const model::RandomModelParams& r = c.rectangles;
-  std::string j = "{\"trainer\":\"gentleboost\",\"task\":\"" + std::string(task_name(c.task)) + "\"";
+  std::string j = "{\"trainer\":\"gentleboost\",\"task\":\"" + std::string(datasets::task_name(c.task)) + "\"";
   j += ",\"data\":" + JsonObject::quote(c.data);
   j += ",\"seed\":" + std::to_string(b.seed);
   j += ",\"rounds\":" + std::to_string(b.rounds);
@@ -82,12 +74,9 @@ std::string config_json(const TrainConfig& c) {
   }
   j += ",\"flow_range\":" + std::to_string(s.flow_range);
   j += ",\"change_per_pair\":" + std::to_string(s.change_per_pair);
-  j += ",\"hard_negative_rounds\":[";
-  for (std::size_t k = 0; k < c.hard_negatives.rounds.size(); ++k) {
-    if (k > 0) j += ',';
-    j += std::to_string(c.hard_negatives.rounds[k]);
-  }
-  j += "],\"hard_negatives_per_positive\":" + std::to_string(c.hard_negatives.per_positive);
+  // What hard-negative mining (removed: it raised the unary bad-2 rate, docs/models.md)
+  // recorded when off, so that the shipped models' recipes still write their bytes.
+  j += ",\"hard_negative_rounds\":[],\"hard_negatives_per_positive\":1";
   j += ",\"cell\":" + std::to_string(c.cell);
   j += ",\"rectangles_per_representation\":" + std::to_string(r.rectangles_per_representation);
   j += ",\"max_offset_cells\":" + std::to_string(r.max_offset_cells);
@@ -108,14 +97,6 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
                               const std::function<bool()>& stop) {
   if (pairs.empty()) throw std::invalid_argument("training: no training pairs");
   if (checkpoint_every < 1) throw std::invalid_argument("training: checkpoint interval must be at least 1 round");
-  const std::vector<int>& mining_rounds = config.hard_negatives.rounds;
-  if (!mining_rounds.empty()) {
-    if (config.task != datasets::Task::stereo) throw std::invalid_argument("training: hard negatives are mined for stereo only");
-    if (config.hard_negatives.per_positive < 1) throw std::invalid_argument("training: at least one hard negative per positive");
-    for (std::size_t k = 0; k < mining_rounds.size(); ++k)
-      if (mining_rounds[k] < 1 || (k > 0 && mining_rounds[k] <= mining_rounds[k - 1]))
-        throw std::invalid_argument("training: hard-negative rounds must be ascending and at least 1");
-  }
   const std::string print = fingerprint(config, codebooks, pairs);
 
   TrainRun run;
@@ -151,19 +132,6 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
   model::validate(skeleton);
 
   TrainingSet set(pairs, config.task, training_stack_config(skeleton, config.boost), config.sampling, callbacks.on_pair);
-  const auto mine_before = [&](int round, std::span<const model::Stump> stumps) {
-    model::Model so_far = skeleton;
-    so_far.stumps.assign(stumps.begin(), stumps.begin() + round);
-    const std::vector<MatchSample> mined =
-        mine_stereo_negatives(set, pairs, so_far, config.sampling.margin, config.hard_negatives.per_positive);
-    set.add_samples(mined);
-    if (callbacks.on_mined) callbacks.on_mined(round, mined.size());
-  };
-  // A resumed run first repeats the minings its checkpoint already saw (they depend on
-  // the stumps alone); one at the checkpoint's own round is still to come.
-  if (resumed_state)
-    for (const int m : mining_rounds)
-      if (static_cast<std::size_t>(m) < resumed_state->stumps.size()) mine_before(m, resumed_state->stumps);
   BoostState state = resumed_state ? std::move(*resumed_state) : initial_state(set);
   if (state.weights.size() != set.samples().size())
     throw std::runtime_error(checkpoint_path + ": checkpoint holds " + std::to_string(state.weights.size()) +
@@ -186,21 +154,7 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
     if (stopped || s.stumps.size() % static_cast<std::size_t>(checkpoint_every) == 0) write_checkpoint(s);
     return !stopped;
   };
-  // Boosting runs in segments, each up to the next mining round.
-  std::size_t next_mining = 0;
-  while (!stopped && static_cast<int>(state.stumps.size()) < config.boost.rounds) {
-    const int done = static_cast<int>(state.stumps.size());
-    while (next_mining < mining_rounds.size() && mining_rounds[next_mining] < done) ++next_mining;
-    if (next_mining < mining_rounds.size() && mining_rounds[next_mining] == done) {
-      mine_before(done, state.stumps);
-      reweight(set, set.responses(skeleton.rectangles, state.stumps), state);
-      ++next_mining;
-      continue;
-    }
-    BoostParams segment = config.boost;
-    if (next_mining < mining_rounds.size()) segment.rounds = std::min(segment.rounds, mining_rounds[next_mining]);
-    boost(set, skeleton.rectangles, channels, segment, state, on_round);
-  }
+  boost(set, skeleton.rectangles, channels, config.boost, state, on_round);
   write_checkpoint(state);
   run.positives = set.positives();
   run.negatives = set.negatives();

@@ -5,7 +5,6 @@
 #include "host/model/model.hpp"
 #include "host/model/random_model.hpp"
 #include "host/training/boosting.hpp"
-#include "host/training/hard_negatives.hpp"
 #include "host/training/match_samples.hpp"
 
 #include <functional>
@@ -22,7 +21,6 @@ struct TrainConfig {
   // Rectangle sets: rectangles_per_representation and the offset / size bounds are
   // used (the paper's 200 random rectangles per representation); seed = boost.seed.
   model::RandomModelParams rectangles;
-  HardNegativeParams hard_negatives;  // stereo only
   int cell = 4;
   std::string data;  // what was trained on (dataset folders and scale), for the record
 };
@@ -33,13 +31,12 @@ std::string config_json(const TrainConfig& config);
 struct TrainCallbacks {
   std::function<void(std::size_t done, std::size_t total)> on_pair;  // stacks and samples built
   std::function<void(const BoostState&)> on_round;                    // after every round
-  std::function<void(int round, std::size_t mined)> on_mined;         // after each hard-negative mining
 };
 
 struct TrainRun {
   model::Model model;
   std::vector<double> losses;  // exponential loss, 1 before the first round, then after each
-  std::size_t positives = 0, negatives = 0;  // at the end, hard negatives included
+  std::size_t positives = 0, negatives = 0;
   bool resumed = false;
 };
 

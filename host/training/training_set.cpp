@@ -1,8 +1,8 @@
 #include "host/training/training_set.hpp"
 
-#include "host/parallel.hpp"
 #include "host/training/stump_fit.hpp"
 #include "kernels_ref/soft_assign.hpp"
+#include "util/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,14 +27,6 @@ TrainingSet::TrainingSet(std::span<const datasets::GroundTruthPair> pairs, datas
   if (positives_ == 0 || positives_ == samples_.size())
     throw std::runtime_error("training needs samples of both classes; got " + std::to_string(positives_) +
                              " positives of " + std::to_string(samples_.size()));
-}
-
-void TrainingSet::add_samples(std::span<const MatchSample> more) {
-  for (const MatchSample& s : more) {
-    if (s.pair >= stacks_.size()) throw std::out_of_range("training: a sample of pair " + std::to_string(s.pair) + " of " +
-                                                          std::to_string(stacks_.size()));
-  }
-  append_samples(more);
 }
 
 void TrainingSet::append_samples(std::span<const MatchSample> more) {
@@ -109,24 +101,6 @@ void TrainingSet::stump_outputs(const RectangleSets& rectangles, const model::St
                   [&](std::size_t i, int sum1, int sum2, int area, float unit) {
                     out[i] = box::stump_value(sum1, sum2, area, stump.theta * unit, stump.absolute, stump.a, stump.b);
                   });
-}
-
-std::vector<std::int64_t> TrainingSet::responses(const RectangleSets& rectangles,
-                                                 std::span<const model::Stump> stumps) const {
-  // Integer sums: the split of the stumps over the workers does not change the result.
-  const auto workers = static_cast<std::ptrdiff_t>(std::min<std::size_t>(worker_count(), std::max<std::size_t>(1, stumps.size())));
-  std::vector<std::vector<std::int64_t>> partial(static_cast<std::size_t>(workers), std::vector<std::int64_t>(samples_.size(), 0));
-  parallel_for(0, workers, [&](std::ptrdiff_t w) {
-    std::vector<std::int32_t> one(samples_.size());
-    std::vector<std::int64_t>& sum = partial[static_cast<std::size_t>(w)];
-    for (std::size_t k = static_cast<std::size_t>(w); k < stumps.size(); k += static_cast<std::size_t>(workers)) {
-      stump_outputs(rectangles, stumps[k], one);
-      for (std::size_t i = 0; i < one.size(); ++i) sum[i] += one[i];
-    }
-  });
-  for (std::size_t w = 1; w < partial.size(); ++w)
-    for (std::size_t i = 0; i < samples_.size(); ++i) partial[0][i] += partial[w][i];
-  return std::move(partial[0]);
 }
 
 }  // namespace matchboost::training

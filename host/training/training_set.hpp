@@ -6,7 +6,7 @@
 // shaders/include/stump.inc), so what boosting fits is what the cost volume computes.
 #include "host/datasets/dataset.hpp"
 #include "host/model/model.hpp"
-#include "host/representation_stack.hpp"
+#include "host/stack/representation_stack.hpp"
 #include "host/training/match_samples.hpp"
 
 #include <array>
@@ -42,9 +42,6 @@ class TrainingSet {
   const RepresentationStack& first_stack(std::uint32_t pair) const { return stacks_.at(pair).first; }
   const RepresentationStack& second_stack(std::uint32_t pair) const { return stacks_.at(pair).second; }
 
-  // Appends samples of the existing pairs (hard negatives); they follow the ones there.
-  void add_samples(std::span<const MatchSample> more);
-
   // values[i] = mean over the common window of channel `dim.channel` at x1 in image 1
   // minus the same at x2 in image 2, in the representation's real units (occurrences
   // per cell, texton response units), for sample i; kAlwaysBelow where the window is
@@ -55,9 +52,6 @@ class TrainingSet {
   // cost-volume evaluators do (box::stump_value with theta converted per image as
   // stumps_for converts it).
   void stump_outputs(const RectangleSets& rectangles, const model::Stump& stump, std::span<std::int32_t> out) const;
-
-  // The classifier's response on every sample, the sum of stump_outputs over `stumps`.
-  std::vector<std::int64_t> responses(const RectangleSets& rectangles, std::span<const model::Stump> stumps) const;
 
  private:
   struct PairStacks {

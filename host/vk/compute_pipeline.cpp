@@ -1,7 +1,7 @@
 #include "host/vk/compute_pipeline.hpp"
 
-#include "host/shader_library.hpp"
 #include "host/vk/check.hpp"
+#include "host/vk/shader_library.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -46,7 +46,7 @@ struct DeviceInfo {
   std::uint32_t max_shader_loop_iterations = 0;
 
   std::string describe() const;  // one line: name, type, API version
-  // A discrete or integrated GPU: what matchboost runs on by default (host/compute_path.hpp).
+  // A discrete or integrated GPU: what matchboost runs on by default (host/pipeline/compute_path.hpp).
   bool is_gpu() const { return type == "discrete" || type == "integrated"; }
   // Mesa's software device, which `--device lavapipe` names (its device name says "llvmpipe").
   bool is_lavapipe() const { return driver_id == VK_DRIVER_ID_MESA_LLVMPIPE; }

@@ -1,5 +1,5 @@
 // Constants of the CRF's moment-matched planar messages, shared by the C++ reference
-// (kernels_ref/mean_field.cpp) and shaders/crf_messages.comp: plain macros, valid in
+// (kernels_ref/mean_field.cpp) and shaders/crf/crf_messages.comp: plain macros, valid in
 // both languages.
 
 // Standard deviations of the Gaussian label compatibility kept; the dropped tails are

@@ -1,5 +1,5 @@
 // One decision stump of the matching classifier on one candidate pair (x1 in image 1,
-// x2 in image 2): the single definition shared by shaders/stumps.comp and the C++
+// x2 in image 2): the single definition shared by shaders/stumps/stumps.comp and the C++
 // reference (kernels_ref/stumps.hpp includes this file). Written in the common subset
 // of GLSL 4.50 and C++20, like box_sum.inc, which must be included first.
 //

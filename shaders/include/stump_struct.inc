@@ -1,4 +1,4 @@
-// One stump as the stump kernels read it; mirrors GpuStump in host/stump_groups.hpp.
+// One stump as the stump kernels read it; mirrors GpuStump in host/stumps/stump_groups.hpp.
 // Twelve 4-byte members: an array of them has a 48-byte stride in std430 and std140
 // alike, so storage and uniform buffers hold the same bytes.
 struct Stump {

@@ -1,0 +1,132 @@
+#include "host/pipeline/match_pair.hpp"
+
+#include "host/crf/flow_crf.hpp"
+#include "host/crf/stereo_crf.hpp"
+#include "host/pipeline/disparity.hpp"
+#include "host/pipeline/volume_decisions.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+
+namespace matchboost {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+CrfOutcome outcome_of(const MeanFieldResult& mean_field, const vk::Context* device) {
+  CrfOutcome outcome;
+  outcome.iterations = mean_field.iterations;
+  outcome.iteration_ms = mean_field.iteration_ms;
+  outcome.on_device = device != nullptr;
+  return outcome;
+}
+
+void derive_stereo(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const Regularisation& regularisation,
+                   const vk::Context* device) {
+  const StereoVolume volume{r.width, r.height, r.spec.d_max - r.spec.d_min + 1, r.spec.d_min, r.cost};
+  r.disparity = winner_take_all(volume);
+  r.valid = inverse_match_valid(volume);
+  if (!regularisation.crf) return;
+  const auto start = std::chrono::steady_clock::now();
+  const StereoCrfResult left = regularise_stereo(volume, first, r.valid, *regularisation.crf, device);
+  r.crf = outcome_of(left.mean_field, device);
+  r.crf->disparity = left.disparity;
+  r.crf->confidence = left.confidence;
+  if (regularisation.left_right_check)
+    r.crf->left_right_checked =
+        consistent_disparity(left.disparity, regularise_stereo_right_view(volume, second, *regularisation.crf, device));
+  r.crf_ms = ms_since(start);
+}
+
+void derive_flow(MatchResult& r, const cv::Mat& first, const Regularisation& regularisation, const vk::Context* device) {
+  r.flow = flow_winner_take_all(r.cost, r.width, r.height, r.spec.candidates);
+  r.valid = flow_inverse_match_valid(r.cost, r.width, r.height, r.spec.candidates);
+  if (!regularisation.crf) return;
+  const auto start = std::chrono::steady_clock::now();
+  const FlowCrfResult regularised = regularise_flow(r.cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
+  r.crf = outcome_of(regularised.mean_field, device);
+  r.crf->flow = regularised.flow;
+  r.crf_ms = ms_since(start);
+}
+
+// "; CRF (vulkan): 5 mean-field iterations in 800 ms (the first 320, then 120 each)".
+// The first iteration is timed apart: it also faults in the lattice's buffers, which on
+// a large image can cost several later iterations.
+std::string crf_summary(const CrfOutcome& crf) {
+  double later_ms = 0.0;
+  for (std::size_t i = 1; i < crf.iteration_ms.size(); ++i) later_ms += crf.iteration_ms[i];
+  const double first_ms = crf.iteration_ms.empty() ? 0.0 : crf.iteration_ms.front();
+  char text[96], later[64] = "";
+  std::snprintf(text, sizeof text, "; CRF (%s): %d mean-field iterations in %.0f ms",
+                crf.on_device ? "vulkan" : "CPU reference", crf.iterations, first_ms + later_ms);
+  if (crf.iteration_ms.size() > 1)
+    std::snprintf(later, sizeof later, " (the first %.0f, then %.0f each)", first_ms,
+                  later_ms / static_cast<double>(crf.iteration_ms.size() - 1));
+  return std::string(text) + later;
+}
+
+double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / static_cast<double>(m.total()); }
+
+}  // namespace
+
+Regularisation default_regularisation(Task task) {
+  if (task == Task::stereo) return {CrfParams{}, false};
+  return {};
+}
+
+std::string MatchResult::summary() const {
+  char text[160];
+  if (spec.task == Task::change) {
+    cv::Mat change8;
+    change.convertTo(change8, CV_8UC1, 255.0);  // as change.png holds it
+    return std::to_string(cv::countNonZero(cv::Mat(change8 > 127))) + " pixels more likely changed than not";
+  }
+  std::snprintf(text, sizeof text, "%s%.1f%% of pixels pass inverse matching",
+                spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
+  std::string line = text;
+  if (!crf) return line;
+  line += crf_summary(*crf);
+  if (!crf->left_right_checked.empty()) {
+    const cv::Mat& checked = crf->left_right_checked;
+    std::snprintf(text, sizeof text, "; %.1f%% of the CRF's disparities confirmed by the right view's CRF",
+                  percent_nonzero(checked == checked));
+    line += text;
+  }
+  return line;
+}
+
+MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
+                              const cv::Mat& second, const Regularisation& regularisation,
+                              const vk::Context* device) {
+  if (regularisation.crf && spec.task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
+  if (regularisation.left_right_check && (!regularisation.crf || spec.task != Task::stereo))
+    throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
+  MatchResult r;
+  r.spec = spec;
+  r.width = first.cols;
+  r.height = first.rows;
+  if (cost.size() != static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height) * spec.candidates.size())
+    throw std::invalid_argument("the volume's size does not match the images and candidates");
+  r.cost = std::move(cost);
+  switch (spec.task) {
+    case Task::stereo: derive_stereo(r, first, second, regularisation, device); break;
+    case Task::flow: derive_flow(r, first, regularisation, device); break;
+    case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;
+  }
+  return r;
+}
+
+MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
+                      const Regularisation& regularisation, const BandProgress& progress) {
+  MatchTimings timings;
+  std::vector<float> cost = matcher.cost_volume(first, second, spec.candidates, progress, &timings);
+  MatchResult r = derive_match_result(spec, std::move(cost), first, second, regularisation, matcher.context());
+  r.timings = timings;
+  return r;
+}
+
+}  // namespace matchboost

@@ -1,0 +1,81 @@
+#pragma once
+// The library's call for one pair: two images (or a volume already computed from them)
+// to everything matchboost derives, in memory. Writing files is a separate step
+// (host/pipeline/pair_outputs.hpp), so a program embedding matchboost gets the volume,
+// the disparity or flow, its validity and the regularised result from one call:
+//
+//   const Matcher matcher(model::load_model("assets/stereo-middlebury2006.mbmodel"),
+//                         matcher_options(choose_compute_path({})));
+//   const MatchResult r = match_pair(matcher, left, right, stereo_spec(0, 63), {stereo_crf_defaults()});
+//   // r.cost, r.disparity, r.valid, r.crf.disparity, r.crf.confidence
+#include "host/pipeline/match_spec.hpp"
+#include "host/pipeline/matcher.hpp"
+#include "kernels_ref/mean_field.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace matchboost {
+
+// How the volume is regularised: by the fully connected CRF or not at all.
+struct Regularisation {
+  std::optional<CrfParams> crf;  // stereo and flow; change has no CRF
+  // Stereo with a CRF: also regularise the right view and keep the left disparities it
+  // confirms within 1 px (twice the CRF's time).
+  bool left_right_check = false;
+};
+
+// What a mode gets when the user says nothing, for every command and the library alike:
+// stereo the CRF (CrfParams' defaults: on the evaluation pairs it halves the unary's bad-2
+// rate, docs/models.md); flow none, though its CRF takes a third off the end-point error,
+// because its labels are the whole grid of vectors: (2 range + 1)^2 floats per pixel
+// for the marginals alone (1.9 GB for a Sintel frame at range 16), so it is asked for
+// (flow_crf_defaults); change has no CRF.
+Regularisation default_regularisation(Task task);
+
+// What the CRF gave (its marginals are not kept: pixels x labels floats).
+struct CrfOutcome {
+  cv::Mat disparity;           // stereo: CV_32FC1, winner-take-all on -log Q, sub-pixel
+  cv::Mat confidence;          // stereo: CV_32FC1 in [0, 1], 1 - entropy(Q) / log(disparities)
+  cv::Mat left_right_checked;  // stereo with left_right_check: disparity where the right view's CRF agrees, NaN elsewhere
+  cv::Mat flow;                // flow: CV_32FC2, the candidate of largest marginal, refined
+  int iterations = 0;
+  std::vector<double> iteration_ms;
+  bool on_device = false;      // ran on the Vulkan device (else the CPU reference)
+};
+
+struct MatchResult {
+  MatchSpec spec;
+  int width = 0, height = 0;
+  // (y * width + x) * candidates + c: cost = -H / kStumpOne, lower is a better match;
+  // NaN where the candidate leaves the second image.
+  std::vector<float> cost;
+  cv::Mat valid;          // stereo, flow: CV_8UC1, 255 where inverse matching agrees
+  cv::Mat disparity;      // stereo: CV_32FC1 winner-take-all with sub-pixel refinement
+  cv::Mat flow;           // flow: CV_32FC2 winner-take-all, refined on the candidate grid
+  cv::Mat change;         // change: CV_32FC1 probability of change, 1 / (1 + exp(2H))
+  std::optional<CrfOutcome> crf;
+  MatchTimings timings;   // features and volume (zero when the volume was given)
+  double crf_ms = 0.0;    // the CRF, both views with the left-right check
+
+  // One line: the share passing inverse matching and the CRF's iterations and times.
+  std::string summary() const;
+};
+
+// Everything derived from `cost`, Matcher::cost_volume's of `first` and `second` for
+// `spec` (the CRF's colour features: `first`, and `second` for the right view). The CRF
+// runs on `device`, or on the CPU reference when it is null. std::invalid_argument for a
+// CRF on change, or a left-right check without a CRF or outside stereo.
+MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
+                              const cv::Mat& second, const Regularisation& regularisation,
+                              const vk::Context* device);
+
+// The volume on the matcher's path, then derive_match_result (the CRF where the volume
+// was computed).
+MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
+                      const Regularisation& regularisation, const BandProgress& progress = {});
+
+}  // namespace matchboost

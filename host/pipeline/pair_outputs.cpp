@@ -1,0 +1,131 @@
+#include "host/pipeline/pair_outputs.hpp"
+
+#include "host/io/atomic_file.hpp"
+#include "host/io/flo.hpp"
+#include "host/io/json_writer.hpp"
+#include "host/io/kitti_png.hpp"
+#include "host/io/pfm.hpp"
+#include "host/io/png_bytes.hpp"
+#include "host/io/preview.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+namespace matchboost {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string shape_json(const std::vector<std::size_t>& shape) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < shape.size(); ++i) {
+    if (i > 0) out += ',';
+    out += std::to_string(shape[i]);
+  }
+  return out + "]";
+}
+
+std::string number_json(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+
+std::string sidecar_json(const MatchSpec& spec, const OutputFiles& settings, const MatchProvenance& provenance,
+                         const std::vector<std::size_t>& shape) {
+  return "{\"mode\":" + JsonObject::quote(datasets::task_name(spec.task)) + ",\"left\":" + JsonObject::quote(provenance.left_path) +
+         ",\"right\":" + JsonObject::quote(provenance.right_path) + ",\"scale\":" + number_json(provenance.scale) +
+         ",\"model\":" + JsonObject::quote(provenance.model_path) +
+         ",\"model_hash\":" + JsonObject::quote(provenance.model_hash) + "," + spec.candidate_json +
+         ",\"shape\":" + shape_json(shape) + ",\"dtype\":" + JsonObject::quote(dtype_name(settings.dtype)) +
+         ",\"volume_written\":" + (settings.write_volume ? "true" : "false") +
+         ",\"path\":" + JsonObject::quote(compute_path_name(provenance.path)) +
+         ",\"path_reason\":" + JsonObject::quote(provenance.path_reason) +
+         ",\"value\":\"cost = -H, the negated classifier response; lower is a better match; "
+         "NaN where the candidate leaves the second image\"}\n";
+}
+
+void write_stereo(const std::string& out, const MatchResult& r) {
+  const float d_min = static_cast<float>(r.spec.d_min), d_max = static_cast<float>(r.spec.d_max);
+  io::write_pfm(out + "/disparity.pfm", r.disparity);
+  cv::Mat kitti = r.disparity.clone();
+  kitti.setTo(std::numeric_limits<float>::quiet_NaN(), r.valid == 0);  // KITTI: 0 = invalid
+  io::write_kitti_disparity(out + "/disparity.png", kitti);
+  io::write_png(out + "/valid.png", r.valid);
+  io::write_png(out + "/preview.png", io::colourise_disparity(r.disparity, d_min, d_max));
+  if (!r.crf) return;
+  io::write_pfm(out + "/disparity_crf.pfm", r.crf->disparity);
+  cv::Mat confidence;
+  r.crf->confidence.convertTo(confidence, CV_8UC1, 255.0);
+  io::write_png(out + "/confidence.png", confidence);
+  // A single-disparity range still gets a valid colour scale.
+  io::write_png(out + "/preview_crf.png", io::colourise_disparity(r.crf->disparity, d_min, std::max(d_max, d_min + 1)));
+  if (!r.crf->left_right_checked.empty()) io::write_pfm(out + "/disparity_crf_lrc.pfm", r.crf->left_right_checked);
+}
+
+void write_flow(const std::string& out, const MatchResult& r) {
+  const auto scale = static_cast<float>(std::max(r.spec.flow_range, 1));
+  io::write_flo(out + "/flow.flo", r.flow);
+  io::write_png(out + "/valid.png", r.valid);
+  io::write_png(out + "/preview.png", io::colourise_flow(r.flow, scale));
+  if (!r.crf) return;
+  io::write_flo(out + "/flow_crf.flo", r.crf->flow);
+  io::write_png(out + "/preview_crf.png", io::colourise_flow(r.crf->flow, scale));
+}
+
+void write_change(const std::string& out, const MatchResult& r) {
+  cv::Mat change;
+  r.change.convertTo(change, CV_8UC1, 255.0);
+  io::write_png(out + "/change.png", change);
+  cv::Mat colour;
+  cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);
+  io::write_png(out + "/preview.png", colour);
+}
+
+}  // namespace
+
+const char* dtype_name(io::NpyDtype dtype) { return dtype == io::NpyDtype::float16 ? "float16" : "float32"; }
+
+std::vector<std::string> pair_output_files(Task task, const OutputFiles& settings,
+                                           const Regularisation& regularisation) {
+  std::vector<std::string> files;
+  if (settings.write_volume) files.push_back("cost.npy");
+  files.push_back("cost.json");
+  const bool crf = regularisation.crf.has_value();
+  switch (task) {
+    case Task::stereo:
+      files.insert(files.end(), {"disparity.pfm", "disparity.png", "valid.png", "preview.png"});
+      if (crf) files.insert(files.end(), {"disparity_crf.pfm", "confidence.png", "preview_crf.png"});
+      if (crf && regularisation.left_right_check) files.push_back("disparity_crf_lrc.pfm");
+      break;
+    case Task::flow:
+      files.insert(files.end(), {"flow.flo", "valid.png", "preview.png"});
+      if (crf) files.insert(files.end(), {"flow_crf.flo", "preview_crf.png"});
+      break;
+    case Task::change: files.insert(files.end(), {"change.png", "preview.png"}); break;
+  }
+  return files;
+}
+
+void write_pair_outputs(const std::string& out_dir, const MatchResult& result, const OutputFiles& settings,
+                        const MatchProvenance& provenance) {
+  std::vector<std::size_t> shape{static_cast<std::size_t>(result.height), static_cast<std::size_t>(result.width)};
+  shape.insert(shape.end(), result.spec.volume_shape.begin(), result.spec.volume_shape.end());
+  if (settings.write_volume) io::write_npy((fs::path(out_dir) / "cost.npy").string(), settings.dtype, shape, result.cost);
+  const std::string sidecar = sidecar_json(result.spec, settings, provenance, shape);
+  io::write_file_atomically((fs::path(out_dir) / "cost.json").string(),
+                            std::span(reinterpret_cast<const unsigned char*>(sidecar.data()), sidecar.size()));
+  switch (result.spec.task) {
+    case Task::stereo: write_stereo(out_dir, result); break;
+    case Task::flow: write_flow(out_dir, result); break;
+    case Task::change: write_change(out_dir, result); break;
+  }
+}
+
+}  // namespace matchboost

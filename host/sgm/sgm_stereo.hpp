@@ -1,0 +1,46 @@
+#pragma once
+// Semi-global matching as a stereo method: an 8-bit cost volume aggregated along 8 paths
+// (kernels_ref/sgm.hpp), the winner-take-all disparity on the aggregated volume with
+// sub-pixel refinement, a 3 x 3 median, and the left-right check read from the same
+// aggregated volume (the right view's winner at x - d within 1 px, inverse_match_valid).
+// With the census cost (kernels_ref/census.hpp) this is libSGM's recipe and the yardstick
+// a learned matching cost has to pass.
+#include "kernels_ref/census.hpp"
+#include "kernels_ref/sgm.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace matchboost {
+
+// `cost` as sgm_aggregate takes it, for disparities d_min .. d_min + disparities - 1 of
+// the CV_8UC3 left image. CV_32FC1 disparities, NaN where the left-right check fails.
+cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
+                      const SgmParams& params);
+
+// Census of both grey images, its Hamming cost over 0 .. max_disparity, then
+// sgm_disparity. left, right: CV_8UC3 of one size.
+cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity,
+                             const CensusWindow& window = {}, const SgmParams& params = {});
+
+// The Hamming cost of census_sgm_disparity as floats, NaN where x - d leaves the right
+// image (as the learned volume marks it), for normalise_cost and fusion.
+std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int max_disparity,
+                               const CensusWindow& window = {});
+
+// Costs of different scales made comparable (a learned volume, a census volume):
+// rho = 1 - exp(-max(0, c - c0) / s), c0 the volume's 1st percentile of finite costs,
+// s its median minus c0 (1 where that is 0); rho in [0, 1), NaN stays NaN. Percentiles
+// are order statistics (element floor(q (n - 1)) of the sorted finite costs).
+std::vector<float> normalise_cost(std::span<const float> cost);
+
+// lambda * a + (1 - lambda) * b per element, both normalised; NaN where either is.
+std::vector<float> fuse_costs(std::span<const float> a, std::span<const float> b, float lambda);
+
+// A normalised volume as SGM's 8-bit costs: round(254 rho), 255 (the largest) where NaN.
+std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised);
+
+}  // namespace matchboost

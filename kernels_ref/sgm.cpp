@@ -1,0 +1,73 @@
+#include "kernels_ref/sgm.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace matchboost {
+
+namespace {
+
+struct Direction {
+  int dx, dy;
+};
+constexpr std::array<Direction, kSgmPaths> kDirections = {
+    {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}};
+
+// Adds L_r of one direction to `sum`. Pixels are visited row by row in the direction's
+// order (dy >= 0: top to bottom; dx >= 0: left to right), so p - r is always done before
+// p; L_r is kept for the previous and the current row only.
+void aggregate_path(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
+                    int disparities, const SgmParams& params, Direction r, std::span<std::uint16_t> sum) {
+  const auto row_size = static_cast<std::size_t>(width) * static_cast<std::size_t>(disparities);
+  std::vector<int> previous(row_size), current(row_size);
+  const auto D = static_cast<std::size_t>(disparities);
+  for (int step_y = 0; step_y < height; ++step_y) {
+    const int y = r.dy >= 0 ? step_y : height - 1 - step_y;
+    for (int step_x = 0; step_x < width; ++step_x) {
+      const int x = r.dx >= 0 ? step_x : width - 1 - step_x;
+      const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
+      const std::uint8_t* c = cost.data() + p * D;
+      int* l = current.data() + static_cast<std::size_t>(x) * D;
+      const int px = x - r.dx, py = y - r.dy;
+      if (px < 0 || px >= width || py < 0 || py >= height) {
+        for (std::size_t k = 0; k < D; ++k) l[k] = c[k];
+      } else {
+        // p - r lies in this row (horizontal paths) or in the previous one.
+        const int* lp = (r.dy == 0 ? current.data() : previous.data()) + static_cast<std::size_t>(px) * D;
+        const int step = std::abs(static_cast<int>(grey[p]) -
+                                  static_cast<int>(grey[static_cast<std::size_t>(py) * static_cast<std::size_t>(width) +
+                                                        static_cast<std::size_t>(px)]));
+        const int p2 = std::max(params.p1, params.p2 / std::max(1, step));
+        const int lowest = *std::min_element(lp, lp + D);
+        for (std::size_t k = 0; k < D; ++k) {
+          int best = std::min(lp[k], lowest + p2);
+          if (k > 0) best = std::min(best, lp[k - 1] + params.p1);
+          if (k + 1 < D) best = std::min(best, lp[k + 1] + params.p1);
+          l[k] = c[k] + best - lowest;
+        }
+      }
+      std::uint16_t* s = sum.data() + p * D;
+      for (std::size_t k = 0; k < D; ++k) s[k] = static_cast<std::uint16_t>(s[k] + l[k]);
+    }
+    std::swap(previous, current);
+  }
+}
+
+}  // namespace
+
+std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+                                         int width, int height, int disparities, const SgmParams& params) {
+  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  if (width < 1 || height < 1 || disparities < 1 || cost.size() != pixels * static_cast<std::size_t>(disparities) ||
+      grey.size() != pixels)
+    throw std::invalid_argument("SGM: the volume or the image does not match width x height x disparities");
+  if (params.p1 < 0 || params.p2 < params.p1 || params.p2 > 7936)
+    throw std::invalid_argument("SGM: the penalties need 0 <= P1 <= P2 <= 7936");
+  std::vector<std::uint16_t> sum(cost.size(), 0);
+  for (const Direction r : kDirections) aggregate_path(cost, grey, width, height, disparities, params, r, sum);
+  return sum;
+}
+
+}  // namespace matchboost

@@ -1,0 +1,35 @@
+#pragma once
+// Semi-global matching (Hirschmüller, PAMI 2008), the reference of the stage: an 8-bit
+// cost volume aggregated along 8 straight paths by the integer min-plus recurrence
+//
+//   L_r(p, d) = C(p, d) + min(L_r(p-r, d), L_r(p-r, d-1) + P1, L_r(p-r, d+1) + P1,
+//                             min_k L_r(p-r, k) + P2(p, r)) - min_k L_r(p-r, k),
+//
+// L_r(p, d) = C(p, d) where p - r leaves the image, and S(p, d) = sum over r of L_r.
+// P2 is adapted to the intensity step along the path, as Hirschmüller proposes:
+// P2(p, r) = max(P1, P2 / max(1, |I(p) - I(p-r)|)) (integer division). Every L_r is at
+// most max C + P2 and S at most 8 (max C + P2), which fits uint16 for P2 <= 7936.
+// Integer arithmetic throughout, so a device kernel can equal it bit for bit.
+//
+// Layout: cost and S at [(y * width + x) * disparities + k], as the stump volume.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace matchboost {
+
+struct SgmParams {
+  int p1 = 10;   // a step of one disparity
+  int p2 = 120;  // a larger step, before the adaptation to the intensity step
+};
+
+// The 8 path directions (dx, dy): horizontal, vertical, both diagonals, both ways.
+inline constexpr int kSgmPaths = 8;
+
+// S, the cost summed over the 8 paths. `grey`: the left image's intensities (width x
+// height), for P2's adaptation. std::invalid_argument for sizes that disagree, P1 < 0,
+// P2 < P1 or P2 > 7936.
+std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+                                         int width, int height, int disparities, const SgmParams& params);
+
+}  // namespace matchboost

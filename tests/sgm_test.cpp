@@ -1,0 +1,139 @@
+// The census transform, its Hamming cost and semi-global matching (kernels_ref/census.hpp,
+// kernels_ref/sgm.hpp, host/sgm/sgm_stereo.hpp): hand-worked values, the recurrence
+// against a direct recursive evaluation of its definition, and a shifted scene.
+
+#include "host/sgm/sgm_stereo.hpp"
+#include "kernels_ref/census.hpp"
+#include "kernels_ref/sgm.hpp"
+#include "stack_fixtures.hpp"
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <tuple>
+
+namespace matchboost {
+namespace {
+
+TEST(Census, BitsInWindowOrderWithTheBorderReplicated) {
+  // 3 x 2 image; 3 x 3 windows, 8 bits: window pixels in row-major order, centre skipped.
+  const std::vector<std::uint8_t> grey = {5, 1, 9,  //
+                                          2, 5, 7};
+  const std::vector<std::uint64_t> c = census_transform(grey, 3, 2, {3, 3});
+  // Centre (1, 0) = 1: the window rows are y = -1 (replicated row 0), 0, 1. Nothing is
+  // darker than 1.
+  EXPECT_EQ(c[1], 0u);
+  // Centre (1, 1) = 5: window rows y = 0 (5 1 9), y = 1 (2 _ 7), y = 2 (replicated: 2 5 7).
+  // Darker: 1 (bit 1), 2 (bit 3), 2 (bit 5).
+  EXPECT_EQ(c[4], (1u << 1) | (1u << 3) | (1u << 5));
+  // Centre (0, 0) = 5, x = -1 replicates column 0: rows (5 5 1), (5 _ 1), (2 2 5).
+  EXPECT_EQ(c[0], (1u << 2) | (1u << 4) | (1u << 5) | (1u << 6));
+  EXPECT_THROW(census_transform(grey, 3, 2, {4, 3}), std::invalid_argument);
+  EXPECT_THROW(census_transform(grey, 3, 2, {11, 7}), std::invalid_argument);  // 76 bits
+}
+
+TEST(Census, HammingCostAndTheOutsideCost) {
+  const std::vector<std::uint64_t> left = {0b1011, 0b0001, 0b1111}, right = {0b0000, 0b0011, 0b1110};
+  const std::vector<std::uint8_t> cost = census_cost_volume(left, right, 3, 1, -1, 3);  // d = -1, 0, 1
+  const std::vector<std::uint8_t> expected = {
+      1, 3, kCensusOutside,  // x = 0 (1011): right x = 1 (0011), 0 (0000), -1
+      4, 1, 1,               // x = 1 (0001): right x = 2 (1110), 1, 0
+      kCensusOutside, 1, 2,  // x = 2 (1111): right x = 3, 2 (1110), 1 (0011)
+  };
+  EXPECT_EQ(cost, expected);
+}
+
+// L_r(p, d) straight from its definition, recursively along the path (memoised), for a
+// check of the row-by-row implementation.
+std::vector<std::uint16_t> aggregate_by_definition(const std::vector<std::uint8_t>& cost,
+                                                   const std::vector<std::uint8_t>& grey, int w, int h, int D,
+                                                   const SgmParams& params) {
+  const int directions[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+  std::vector<std::uint16_t> sum(cost.size(), 0);
+  for (const auto& r : directions) {
+    std::map<std::tuple<int, int, int>, int> memo;
+    std::function<int(int, int, int)> L = [&](int x, int y, int d) -> int {
+      if (const auto it = memo.find({x, y, d}); it != memo.end()) return it->second;
+      const int c = cost[static_cast<std::size_t>((y * w + x) * D + d)];
+      const int px = x - r[0], py = y - r[1];
+      int value = c;
+      if (px >= 0 && px < w && py >= 0 && py < h) {
+        int lowest = L(px, py, 0);
+        for (int k = 1; k < D; ++k) lowest = std::min(lowest, L(px, py, k));
+        const int step = std::abs(grey[static_cast<std::size_t>(y * w + x)] - grey[static_cast<std::size_t>(py * w + px)]);
+        const int p2 = std::max(params.p1, params.p2 / std::max(1, step));
+        int best = std::min(L(px, py, d), lowest + p2);
+        if (d > 0) best = std::min(best, L(px, py, d - 1) + params.p1);
+        if (d + 1 < D) best = std::min(best, L(px, py, d + 1) + params.p1);
+        value = c + best - lowest;
+      }
+      memo[{x, y, d}] = value;
+      return value;
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int d = 0; d < D; ++d) sum[static_cast<std::size_t>((y * w + x) * D + d)] += static_cast<std::uint16_t>(L(x, y, d));
+  }
+  return sum;
+}
+
+TEST(Sgm, EqualsItsDefinitionOnOddShapes) {
+  testing::Random random(11);
+  // Odd sizes, a single row, a single column, more disparities than columns.
+  for (const auto& [w, h, D] : {std::tuple{7, 5, 4}, std::tuple{9, 1, 3}, std::tuple{1, 6, 5}, std::tuple{3, 4, 6}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(D));
+    std::vector<std::uint8_t> cost(static_cast<std::size_t>(w * h * D)), grey(static_cast<std::size_t>(w * h));
+    for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
+    for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 40));
+    const SgmParams params{7, 90};
+    EXPECT_EQ(sgm_aggregate(cost, grey, w, h, D, params), aggregate_by_definition(cost, grey, w, h, D, params));
+  }
+}
+
+TEST(Sgm, WithoutPenaltiesEveryPathIsTheCostItself) {
+  testing::Random random(3);
+  std::vector<std::uint8_t> cost(5 * 4 * 3), grey(5 * 4, 100);
+  for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
+  const std::vector<std::uint16_t> sum = sgm_aggregate(cost, grey, 5, 4, 3, {0, 0});
+  for (std::size_t i = 0; i < cost.size(); ++i) EXPECT_EQ(sum[i], 8 * cost[i]) << i;
+}
+
+TEST(Sgm, RefusesWhatItCannotAggregate) {
+  const std::vector<std::uint8_t> cost(12), grey(4);
+  EXPECT_THROW(sgm_aggregate(cost, grey, 2, 2, 4, {}), std::invalid_argument);  // 16 costs expected
+  EXPECT_THROW(sgm_aggregate(cost, grey, 2, 2, 3, {10, 5}), std::invalid_argument);
+  EXPECT_THROW(sgm_aggregate(cost, grey, 2, 2, 3, {10, 8000}), std::invalid_argument);  // S could overflow uint16
+}
+
+// A textured scene shifted by 5 px: census + SGM finds the shift nearly everywhere the
+// left pixel is seen in the right image, and the left-right check removes the columns
+// that are not.
+TEST(Sgm, CensusSgmFindsTheShiftOfATexturedScene) {
+  constexpr int kWidth = 80, kHeight = 48, kShift = 5;
+  const cv::Mat right = testing::textured_image(kWidth, kHeight, 21);
+  cv::Mat left;
+  cv::copyMakeBorder(right(cv::Rect(0, 0, kWidth - kShift, kHeight)), left, 0, 0, kShift, 0, cv::BORDER_REPLICATE);
+  const cv::Mat disparity = census_sgm_disparity(left, right, 12);
+  ASSERT_EQ(disparity.size(), left.size());
+  int seen = 0, right_shift = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = kShift + 4; x < kWidth; ++x) {
+      ++seen;
+      right_shift += std::abs(disparity.at<float>(y, x) - kShift) <= 0.5f;
+    }
+  EXPECT_GT(right_shift, seen * 95 / 100);
+  int checked_out = 0;
+  for (int y = 0; y < kHeight; ++y) checked_out += std::isnan(disparity.at<float>(y, 0));
+  EXPECT_GT(checked_out, kHeight / 2);  // column 0 matches nothing in the right view
+}
+
+}  // namespace
+}  // namespace matchboost
