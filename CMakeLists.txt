@@ -127,7 +127,7 @@ add_executable(matchboost
   tools/cmd_match.cpp
   tools/cmd_batch.cpp
   tools/cmd_verify.cpp
-  tools/crf_options.cpp
+  tools/regularisation_options.cpp
   tools/mode_option.cpp
   tools/cmd_random_model.cpp
   tools/cmd_eval.cpp

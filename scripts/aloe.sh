@@ -2,8 +2,9 @@
 # The main job: `matchboost stereo` on the full-size Middlebury Aloe pair that Debian's
 # opencv-doc ships (1282x1110, not in any training data), with the shipped stereo model,
 # downscaled to third size (the model was trained on third-size Middlebury 2005/2006),
-# printing the bad-pixel rates against aloeGT.png beside OpenCV's StereoSGBM/StereoBM,
-# with the CRF and its left-right check (`--crf-lrc`).
+# printing the bad-pixel rates against aloeGT.png beside census + SGM and OpenCV's
+# StereoSGBM/StereoBM, regularised as `stereo` does by default (the fused SGM and the
+# CRF), with the CRF's left-right check (`--crf-lrc`).
 #
 #   bash scripts/aloe.sh [--full-size] [more `matchboost stereo` options, e.g. --crf]
 #

@@ -75,7 +75,7 @@ class BatchCommand : public testing::TempFolderTest {
 
   std::string batch(const std::string& manifest, const std::string& out) const {
     return std::string(MATCHBOOST_BINARY) + " batch --manifest " + file(manifest) + " --mode stereo --model " +
-           file("model.mbm") + " --out " + file(out) + " --path cpu --no-crf --min-disparity 0 --max-disparity 5";
+           file("model.mbm") + " --out " + file(out) + " --path cpu --no-crf --no-sgm --min-disparity 0 --max-disparity 5";
   }
 
   // Runs a shell command line; returns its wait status, output in `output`.
@@ -102,7 +102,7 @@ class BatchCommand : public testing::TempFolderTest {
         options.spec = stereo_spec(0, 5);
         options.model_path = file("model.mbm");
         options.out_dir = file(out);
-        const PathChoice path = choose_compute_path({ComputePath::cpu, {}});  // as --path cpu (and --no-crf)
+        const PathChoice path = choose_compute_path({ComputePath::cpu, {}});  // as --path cpu (and --no-crf --no-sgm)
         options.path = path.path;
         options.path_reason = path.reason;
         std::atomic<int> done{0};
@@ -287,7 +287,7 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
       << log;
   std::map<std::string, std::string> batch_pair = output_files(file("ds/ThirdSize_Scene0"));
   batch_pair.erase("done.json");
-  EXPECT_EQ(batch_pair.size(), 9u);  // the six stereo outputs and the CRF's three
+  EXPECT_EQ(batch_pair.size(), 11u);  // the six stereo outputs, the SGM's two and the CRF's three
   EXPECT_TRUE(batch_pair == output_files(file("single")));
   EXPECT_NE(read_text(file("single/cost.json")).find("\"shape\":[14,21,4]"), std::string::npos);  // 41x27 halved
 

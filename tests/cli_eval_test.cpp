@@ -116,7 +116,7 @@ TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
             0)
       << log;
   EXPECT_EQ(io::read_pfm(file("out/disparity.pfm")).size(), cv::Size(kWidth / 2, kHeight / 2));
-  for (const char* method : {"model ", "model_lrc ", "sgbm ", "bm "})
+  for (const char* method : {"model ", "model_lrc ", "model_sgm ", "model_crf ", "census_sgm ", "sgbm ", "bm "})
     EXPECT_TRUE(std::regex_search(log, std::regex(std::string("\nleft +") + method))) << method << "\n" << log;
   EXPECT_NE(log.find("(32x20;"), std::string::npos) << log;
   // One truth image without masks: the columns of the masked regions are left out.

@@ -34,6 +34,7 @@ struct Case {
 const std::set<std::string> kStereo = {"cost.npy", "cost.json", "disparity.pfm", "disparity.png", "valid.png",
                                        "preview.png"};
 const std::set<std::string> kStereoCrf = {"disparity_crf.pfm", "confidence.png", "preview_crf.png"};
+const std::set<std::string> kStereoSgm = {"disparity_sgm.pfm", "preview_sgm.png"};
 const std::set<std::string> kFlow = {"cost.npy", "cost.json", "flow.flo", "valid.png", "preview.png"};
 const std::set<std::string> kFlowCrf = {"flow_crf.flo", "preview_crf.png"};
 const std::set<std::string> kChange = {"cost.npy", "cost.json", "change.png", "preview.png"};
@@ -52,7 +53,7 @@ std::set<std::string> without(std::set<std::string> a, const std::string& name) 
 // batch --mode change has them (for the other modes) and refuses --crf.
 std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
   const std::set<std::string> plain = mode == "stereo" ? kStereo : mode == "flow" ? kFlow : kChange;
-  const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf : plain;
+  const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf + kStereoSgm : plain;
   const std::string range = mode == "stereo" ? " --min-disparity -1 --max-disparity 4"  // beside the base's 0..6
                             : mode == "flow" ? " --flow-range 2 --flow-stride 2"
                                              : "";
@@ -68,11 +69,16 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
       {" --scale 0.75", 0, by_default},
   };
   if (!range.empty()) cases.push_back({range, 0, by_default});
-  if (crf_options) cases.push_back({" --no-crf", 0, plain});
+  if (crf_options) cases.push_back({" --no-crf", 0, mode == "stereo" ? plain + kStereoSgm : plain});
   if (mode == "stereo") {
     cases.push_back({" --crf-lrc", 0, by_default + std::set<std::string>{"disparity_crf_lrc.pfm"}});
     cases.push_back({" --crf-planarity on --crf-weight 3 --crf-iterations 1", 0, by_default});
     cases.push_back({" --no-crf --crf-lrc", 2, {}, "--crf-lrc checks the CRF's result"});
+    cases.push_back({" --no-sgm", 0, plain + kStereoCrf});
+    cases.push_back({" --no-crf --no-sgm", 0, plain});
+    cases.push_back({" --sgm-p1 20 --sgm-p2 200 --sgm-fusion 1", 0, by_default});
+    cases.push_back({" --sgm-fusion 1.5", 2, {}, "--sgm-fusion must lie in [0, 1]"});
+    cases.push_back({" --sgm --no-sgm", 2, {}, "--sgm and --no-sgm exclude each other"});
   }
   if (mode == "flow") {
     cases.push_back({" --crf --crf-iterations 1", 0, plain + kFlowCrf});
@@ -80,6 +86,7 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
   }
   if (mode == "change" && crf_options) cases.push_back({" --crf", 2, {}, "--crf is for --mode stereo or flow"});
+  if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
   return cases;
 }
 
@@ -172,20 +179,20 @@ TEST_F(CliOptions, EvalInEveryMode) {
     std::set<std::string> methods;
     std::string message = "";
   };
-  const std::set<std::string> stereo = {"model", "model_lrc", "model_crf"};
+  const std::set<std::string> stereo = {"model", "model_lrc", "model_crf", "model_sgm"};
   const std::string train = " --baseline-train " + file("change/train");
   const std::vector<EvalCase> cases = {
       {"stereo", "", "bull", 0, stereo},
       {"stereo", " --path reference", "bull", 0, stereo},
       {"stereo", " --device lavapipe", "bull", 0, stereo},
-      {"stereo", " --no-crf", "bull", 0, {"model", "model_lrc"}},
+      {"stereo", " --no-crf", "bull", 0, {"model", "model_lrc", "model_sgm"}},
+      {"stereo", " --no-crf --no-sgm", "bull", 0, {"model", "model_lrc"}},
       {"stereo", " --crf-lrc", "bull", 0, stereo + std::set<std::string>{"model_crf_lrc"}},
       {"stereo", " --crf-planarity on --crf-iterations 1", "bull", 0, stereo + std::set<std::string>{"model_crf_flat"}},
       {"stereo", " --baselines --max-disparity 12 --scale 0.75", "bull", 0, stereo + std::set<std::string>{"census_sgm", "sgbm", "bm"}},
       {"stereo", " --path cpu --device 0", "bull", 2, {}, "the cpu path runs on the CPU"},
-      {"stereo", " --no-crf --sgm --sgm-p1 20 --sgm-p2 200 --sgm-fusion 0.5", "bull", 0,
-       {"model", "model_lrc", "model_sgm", "fused_sgm"}},
-      {"stereo", " --sgm --sgm-fusion 2", "bull", 2, {}, "--sgm-fusion must lie in [0, 1]"},
+      {"stereo", " --no-crf --sgm-p1 20 --sgm-p2 200 --sgm-fusion 0.5", "bull", 0, {"model", "model_lrc", "model_sgm"}},
+      {"stereo", " --sgm-fusion 2", "bull", 2, {}, "--sgm-fusion must lie in [0, 1]"},
       {"flow", "", "Shift", 0, {"model"}},
       {"flow", " --path reference --flow-range 2", "Shift", 0, {"model"}},
       {"flow", " --device lavapipe --flow-range 2", "Shift", 0, {"model"}},

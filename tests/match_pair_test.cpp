@@ -56,11 +56,24 @@ TEST_F(MatchPair, StereoGivesTheVolumeItsDecisionsAndTheDefaultCrfInMemory) {
   EXPECT_TRUE(r.crf->left_right_checked.empty());
   EXPECT_FALSE(r.crf->on_device);
   EXPECT_GE(r.crf->iterations, 1);
-  EXPECT_NE(r.summary().find("of pixels pass inverse matching; CRF (CPU reference): "), std::string::npos) << r.summary();
+  // And the fused SGM: where its left-right check holds, a disparity within the range.
+  ASSERT_EQ(r.sgm_disparity.size(), left_.size());
+  int checked = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const float d = r.sgm_disparity.at<float>(y, x);
+      if (std::isnan(d)) continue;
+      ++checked;
+      EXPECT_TRUE(d >= 0.0f && d <= 5.0f) << x << "," << y << ": " << d;
+    }
+  EXPECT_GT(checked, kWidth * kHeight / 2);
+  EXPECT_NE(r.summary().find("of pixels pass inverse matching; SGM (fused with census, "), std::string::npos) << r.summary();
+  EXPECT_NE(r.summary().find("; CRF (CPU reference): "), std::string::npos) << r.summary();
 
   // Derived from the same volume without the CRF: the same decisions.
   const MatchResult plain = derive_match_result(spec, r.cost, left_, right_, {}, nullptr);
   EXPECT_FALSE(plain.crf.has_value());
+  EXPECT_TRUE(plain.sgm_disparity.empty());
   EXPECT_EQ(cv::norm(plain.disparity, r.disparity, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::countNonZero(plain.valid != r.valid), 0);
 }
@@ -70,8 +83,11 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
   const struct {
     MatchSpec spec;
     Regularisation regularisation;
-  } cases[] = {{stereo_spec(-1, 4), {CrfParams{}, true}}, {stereo_spec(0, 3), {}}, {flow_spec(2, 1), {}},
-               {flow_spec(2, 2), {flow_crf_defaults(), false}}, {change_spec(), {}}};
+  } cases[] = {{stereo_spec(-1, 4), {CrfParams{}, true, FusedSgmParams{}}},
+               {stereo_spec(0, 3), {}},
+               {flow_spec(2, 1), {}},
+               {flow_spec(2, 2), {flow_crf_defaults(), false, std::nullopt}},
+               {change_spec(), {}}};
   int n = 0;
   for (const auto& c : cases) {
     SCOPED_TRACE(std::string(datasets::task_name(c.spec.task)) + " case " + std::to_string(n));
@@ -89,10 +105,14 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
 
 TEST_F(MatchPair, ContradictoryRegularisationIsRefused) {
   const std::vector<float> change_cost(static_cast<std::size_t>(kWidth * kHeight), 0.0f);
-  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {CrfParams{}, false}, nullptr),
+  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {CrfParams{}, false, std::nullopt}, nullptr),
+               std::invalid_argument);
+  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {std::nullopt, false, FusedSgmParams{}},
+                                   nullptr),
                std::invalid_argument);
   const std::vector<float> stereo_cost(static_cast<std::size_t>(kWidth * kHeight * 4), 0.0f);
-  EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_, {std::nullopt, true}, nullptr),
+  EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_, {std::nullopt, true, std::nullopt},
+                                   nullptr),
                std::invalid_argument);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 4), stereo_cost, left_, right_, {}, nullptr), std::invalid_argument);
   EXPECT_FALSE(default_regularisation(Task::flow).crf.has_value());

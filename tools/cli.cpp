@@ -137,6 +137,10 @@ std::size_t ArgParser::get_choice(const std::string& name, std::initializer_list
 
 bool ArgParser::is_set(const std::string& flag_name) const { return at(flag_name).set; }
 
+bool ArgParser::has(const std::string& name) const {
+  return std::any_of(options_.begin(), options_.end(), [&](const Option& o) { return o.name == name; });
+}
+
 const std::string& ArgParser::positional_value(std::size_t index) const { return positionals_.at(index); }
 
 void add_device_option(ArgParser& parser) {

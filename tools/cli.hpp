@@ -41,6 +41,7 @@ class ArgParser {
   // when it is none of them.
   std::size_t get_choice(const std::string& name, std::initializer_list<std::string_view> choices) const;
   bool is_set(const std::string& flag_name) const;
+  bool has(const std::string& name) const;  // whether the command defines the option
   const std::string& positional_value(std::size_t index) const;
   std::size_t positional_count() const { return positionals_.size(); }  // given on the command line
   const std::string& command() const { return command_; }

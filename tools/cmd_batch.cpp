@@ -5,7 +5,7 @@
 #include "host/batch/batch_run.hpp"
 #include "host/batch/dataset_pairs.hpp"
 #include "tools/commands.hpp"
-#include "tools/crf_options.hpp"
+#include "tools/regularisation_options.hpp"
 #include "tools/matching.hpp"
 #include "tools/mode_option.hpp"
 
@@ -72,7 +72,7 @@ int run_batch(std::span<char* const> args) {
   add_stereo_range_options(parser);
   add_flow_range_options(parser);
   add_scale_option(parser);
-  add_crf_options(parser);
+  add_regularisation_options(parser);
   parser.option("shard", "K/N", "", "take every N-th pair starting at K (0 <= K < N)");
   parser.option("shard-count", "N", "", "number of shards of a Kubernetes Indexed Job (its spec.completions)");
   add_path_options(parser);

@@ -10,10 +10,9 @@
 #include "host/pipeline/disparity.hpp"
 #include "host/pipeline/match_pair.hpp"
 #include "host/pipeline/volume_decisions.hpp"
-#include "host/sgm/sgm_stereo.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/crf_options.hpp"
+#include "tools/regularisation_options.hpp"
 #include "tools/matching.hpp"
 #include "tools/mode_option.hpp"
 #include "tools/score_table.hpp"
@@ -38,11 +37,6 @@ double elapsed_ms(Clock::time_point since) { return std::chrono::duration<double
 // little above the largest known one.
 constexpr int kDisparityMargin = 8;
 
-// eval --sgm's penalties on the normalised 0..254 cost scale, and the learned cost's
-// share in the fused cost (see the defaults' measurement in docs/models.md).
-constexpr int kNormalisedP1 = 40, kNormalisedP2 = 480;
-constexpr float kFusionShare = 0.25f;
-
 struct EvalSettings {
   datasets::Task task = datasets::Task::stereo;
   std::string data, baseline_train;
@@ -53,10 +47,6 @@ struct EvalSettings {
   // Stereo by default, flow with --crf: also score the regularised result; --crf-lrc its
   // left-right checked copy.
   Regularisation regularisation;
-  // --sgm: the learned cost, and it fused with census, through SGM too.
-  bool sgm = false;
-  SgmParams sgm_params{kNormalisedP1, kNormalisedP2};
-  float fusion = kFusionShare;
 };
 
 
@@ -153,18 +143,8 @@ class Evaluation {
       if (s_.regularisation.left_right_check)
         add_disparity_row(table_, pair.name, "model_crf_lrc", r.crf->left_right_checked, truth, unary_ms + r.crf_ms);
     }
-    if (s_.sgm) {
-      const auto start = Clock::now();
-      const std::vector<float> learned = normalise_cost(r.cost);
-      add_disparity_row(table_, pair.name, "model_sgm",
-                        sgm_disparity(sgm_cost_bytes(learned), pair.first, 0, d_max + 1, s_.sgm_params), truth,
-                        unary_ms + elapsed_ms(start));
-      const std::vector<float> fused =
-          fuse_costs(learned, normalise_cost(census_cost(pair.first, pair.second, d_max)), s_.fusion);
-      add_disparity_row(table_, pair.name, "fused_sgm",
-                        sgm_disparity(sgm_cost_bytes(fused), pair.first, 0, d_max + 1, s_.sgm_params), truth,
-                        unary_ms + elapsed_ms(start));
-    }
+    if (!r.sgm_disparity.empty())
+      add_disparity_row(table_, pair.name, "model_sgm", r.sgm_disparity, truth, unary_ms + r.sgm_ms);
     if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, truth);
   }
 
@@ -215,12 +195,13 @@ int run_eval(std::span<char* const> args) {
                         "absolute error, of the unary winner-take-all ('model'; 'model_lrc' with the pixels that\n"
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
                         "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
-                        "P(change) > 0.5, pooled over all pixels. --baselines adds StereoSGBM and StereoBM, DIS\n"
-                        "optical flow, or a thresholded colour difference. Stereo is regularised as `stereo` regularises\n"
-                        "it ('model_crf'; with planarity also 'model_crf_flat', the CRF without planes; --no-crf\n"
-                        "for the unary alone); --crf-lrc adds its left-right check ('model_crf_lrc', unconfirmed\n"
-                        "pixels as holes). Flow --crf adds the regularised flow ('model_crf'; the CRF over the\n"
-                        "candidate vectors, no planes).");
+                        "P(change) > 0.5, pooled over all pixels. --baselines adds census + SGM, StereoSGBM and\n"
+                        "StereoBM, DIS optical flow, or a thresholded colour difference. Stereo is regularised as\n"
+                        "`stereo` regularises it: 'model_sgm', the learned cost fused with census through SGM\n"
+                        "(--no-sgm leaves it out), and 'model_crf' (with planarity also 'model_crf_flat', the CRF\n"
+                        "without planes; --no-crf leaves it out); --crf-lrc adds the CRF's left-right check\n"
+                        "('model_crf_lrc', unconfirmed pixels as holes). Flow --crf adds the regularised flow\n"
+                        "('model_crf'; the CRF over the candidate vectors, no planes).");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
@@ -234,12 +215,7 @@ int run_eval(std::span<char* const> args) {
   parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
   parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
   parser.option("json", "FILE", "", "also write the rows as JSON Lines");
-  parser.flag("sgm", "stereo: also the learned cost through semi-global matching ('model_sgm') and the learned cost\n"
-              "fused with census, --sgm-fusion of it ('fused_sgm'), both normalised (host/sgm/sgm_stereo.hpp)");
-  parser.option("sgm-p1", "P", std::to_string(kNormalisedP1), "--sgm: SGM's small penalty, on the normalised 0..254 scale");
-  parser.option("sgm-p2", "P", std::to_string(kNormalisedP2), "--sgm: SGM's large penalty (adapted to the intensity step)");
-  parser.option("sgm-fusion", "L", "0.25", "--sgm: the learned cost's share in 'fused_sgm'");
-  add_crf_options(parser);
+  add_regularisation_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
 
   EvalSettings s;
@@ -259,13 +235,6 @@ int run_eval(std::span<char* const> args) {
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
   }
   s.regularisation = regularisation_from_options(parser, s.task);
-  s.sgm = parser.is_set("sgm");
-  if (s.sgm && s.task != datasets::Task::stereo) throw cli::UsageError("eval: --sgm is for --mode stereo");
-  s.sgm_params = {parser.get_int("sgm-p1"), parser.get_int("sgm-p2")};
-  if (s.sgm_params.p1 < 0 || s.sgm_params.p2 < s.sgm_params.p1 || s.sgm_params.p2 > 7936)
-    throw cli::UsageError("eval: the SGM penalties need 0 <= --sgm-p1 <= --sgm-p2 <= 7936");
-  s.fusion = static_cast<float>(parser.get_double("sgm-fusion"));
-  if (!(s.fusion >= 0.0f && s.fusion <= 1.0f)) throw cli::UsageError("eval: --sgm-fusion must lie in [0, 1]");
 
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser), "eval");

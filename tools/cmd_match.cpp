@@ -4,7 +4,7 @@
 #include "host/datasets/readers.hpp"
 #include "host/datasets/scaling.hpp"
 #include "tools/commands.hpp"
-#include "tools/crf_options.hpp"
+#include "tools/regularisation_options.hpp"
 #include "tools/matching.hpp"
 #include "tools/stereo_scoring.hpp"
 
@@ -41,7 +41,9 @@ void score_against_truth(const MatchedPair& r, const MatchSpec& spec, const cv::
   const std::string pair = std::filesystem::path(r.first_path).stem().string();
   const StereoVolume volume{r.first.cols, r.first.rows, spec.d_max - spec.d_min + 1, spec.d_min, r.result.cost};
   add_model_rows(table, pair, volume, truth, -1.0);
-  // The regularised disparities as disparity_crf*.pfm hold them (PFM keeps float32 exactly).
+  // The regularised disparities as disparity_sgm.pfm and disparity_crf*.pfm hold them (PFM
+  // keeps float32 exactly).
+  if (!r.result.sgm_disparity.empty()) add_disparity_row(table, pair, "model_sgm", r.result.sgm_disparity, truth, -1.0);
   if (const auto& crf = r.result.crf) {
     add_disparity_row(table, pair, "model_crf", crf->disparity, truth, -1.0);
     if (!crf->left_right_checked.empty()) add_disparity_row(table, pair, "model_crf_lrc", crf->left_right_checked, truth, -1.0);
@@ -64,7 +66,7 @@ int run_stereo(std::span<char* const> args) {
   parser.option("truth", "FILE", "", "ground-truth disparity PNG (8 or 16 bit, 0 unknown): print bad-pixel rates of the\n"
                 "model, StereoSGBM and StereoBM against it");
   parser.option("truth-scale", "K", "1", "disparity = --truth value / K, in pixels of the full-size images");
-  add_crf_options(parser, Task::stereo);
+  add_regularisation_options(parser, Task::stereo);
   if (!parser.parse(args, std::cout)) return 0;
   const MatchSpec spec = spec_from_options(parser, Task::stereo);
   const OutputFiles files = output_files_from_options(parser);
@@ -89,7 +91,7 @@ int run_flow(std::span<char* const> args) {
                         "and preview_crf.png.");
   add_pair_options(parser);
   add_flow_range_options(parser);
-  add_crf_options(parser, Task::flow);
+  add_regularisation_options(parser, Task::flow);
   if (!parser.parse(args, std::cout)) return 0;
   const Regularisation regularisation = regularisation_from_options(parser, Task::flow);
   return run_match_command(parser, spec_from_options(parser, Task::flow), output_files_from_options(parser), regularisation);

@@ -35,7 +35,8 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 std::vector<std::string> every_output_name() {
   std::vector<std::string> names;
   for (const Task task : {Task::stereo, Task::flow, Task::change})
-    for (const std::string& name : pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true}))
+    for (const std::string& name :
+         pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}}))
       if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
@@ -283,11 +284,25 @@ std::string crf_settings_json(const Regularisation& regularisation) {
   return json.str();
 }
 
+// The fused SGM's parameters, only when on, so that the settings of runs without it
+// stay what they were.
+void add_sgm_settings(JsonObject& json, const Regularisation& regularisation) {
+  const std::optional<FusedSgmParams>& sgm = regularisation.sgm;
+  if (!sgm) return;
+  json.add_raw("sgm", JsonObject()
+                          .add("p1", sgm->penalties.p1)
+                          .add("p2", sgm->penalties.p2)
+                          .add_exact("learned_share", sgm->learned_share)
+                          .add("census_width", sgm->census.width)
+                          .add("census_height", sgm->census.height)
+                          .str());
+}
+
 }  // namespace
 
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
-  return JsonObject()
-      .add("mode", datasets::task_name(options.spec.task))
+  JsonObject json;
+  json.add("mode", datasets::task_name(options.spec.task))
       .add("first", pair.first_path)
       .add("second", pair.second_path)
       .add("model", options.model_path)
@@ -297,8 +312,9 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add("volume", options.output.write_volume)
       .add("path", compute_path_name(options.path))
       .add_exact("scale", options.scale)
-      .add_raw("crf", crf_settings_json(options.regularisation))
-      .str();
+      .add_raw("crf", crf_settings_json(options.regularisation));
+  add_sgm_settings(json, options.regularisation);
+  return json.str();
 }
 
 BatchTotals run_batch(const BatchOptions& options) {
@@ -306,6 +322,7 @@ BatchTotals run_batch(const BatchOptions& options) {
   if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
   if (options.regularisation.crf && options.spec.task == Task::change)
     throw std::invalid_argument("batch: the CRF is for stereo and flow");
+  if (options.regularisation.sgm && options.spec.task != Task::stereo) throw std::invalid_argument("batch: SGM is for stereo");
   datasets::scaled_size(cv::Size(1, 1), options.scale);  // std::invalid_argument unless finite and positive
   for (const ManifestPair& pair : options.pairs)
     if (pair.name == kLogFolderName)

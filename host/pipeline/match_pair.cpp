@@ -42,6 +42,13 @@ void derive_stereo(MatchResult& r, const cv::Mat& first, const cv::Mat& second, 
   r.crf_ms = ms_since(start);
 }
 
+void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const FusedSgmParams& params) {
+  const auto start = std::chrono::steady_clock::now();
+  r.sgm_disparity =
+      fused_sgm_disparity(r.cost, first, second, r.spec.d_min, r.spec.d_max - r.spec.d_min + 1, params);
+  r.sgm_ms = ms_since(start);
+}
+
 void derive_flow(MatchResult& r, const cv::Mat& first, const Regularisation& regularisation, const vk::Context* device) {
   r.flow = flow_winner_take_all(r.cost, r.width, r.height, r.spec.candidates);
   r.valid = flow_inverse_match_valid(r.cost, r.width, r.height, r.spec.candidates);
@@ -74,7 +81,7 @@ double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / 
 }  // namespace
 
 Regularisation default_regularisation(Task task) {
-  if (task == Task::stereo) return {CrfParams{}, false};
+  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}};
   return {};
 }
 
@@ -88,6 +95,11 @@ std::string MatchResult::summary() const {
   std::snprintf(text, sizeof text, "%s%.1f%% of pixels pass inverse matching",
                 spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
   std::string line = text;
+  if (!sgm_disparity.empty()) {
+    std::snprintf(text, sizeof text, "; SGM (fused with census, %.0f ms): %.1f%% pass its left-right check", sgm_ms,
+                  percent_nonzero(sgm_disparity == sgm_disparity));
+    line += text;
+  }
   if (!crf) return line;
   line += crf_summary(*crf);
   if (!crf->left_right_checked.empty()) {
@@ -103,6 +115,7 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
                               const cv::Mat& second, const Regularisation& regularisation,
                               const vk::Context* device) {
   if (regularisation.crf && spec.task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
+  if (regularisation.sgm && spec.task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
   if (regularisation.left_right_check && (!regularisation.crf || spec.task != Task::stereo))
     throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
   MatchResult r;
@@ -113,7 +126,10 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
     throw std::invalid_argument("the volume's size does not match the images and candidates");
   r.cost = std::move(cost);
   switch (spec.task) {
-    case Task::stereo: derive_stereo(r, first, second, regularisation, device); break;
+    case Task::stereo:
+      derive_stereo(r, first, second, regularisation, device);
+      if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm);
+      break;
     case Task::flow: derive_flow(r, first, regularisation, device); break;
     case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;
   }

@@ -10,6 +10,7 @@
 //   // r.cost, r.disparity, r.valid, r.crf.disparity, r.crf.confidence
 #include "host/pipeline/match_spec.hpp"
 #include "host/pipeline/matcher.hpp"
+#include "host/sgm/sgm_stereo.hpp"
 #include "kernels_ref/mean_field.hpp"
 
 #include <opencv2/core.hpp>
@@ -20,17 +21,20 @@
 
 namespace matchboost {
 
-// How the volume is regularised: by the fully connected CRF or not at all.
+// How the volume is regularised: by the fully connected CRF, by semi-global matching on
+// the learned cost fused with census (stereo), both, or not at all.
 struct Regularisation {
   std::optional<CrfParams> crf;  // stereo and flow; change has no CRF
   // Stereo with a CRF: also regularise the right view and keep the left disparities it
   // confirms within 1 px (twice the CRF's time).
   bool left_right_check = false;
+  std::optional<FusedSgmParams> sgm;  // stereo; on the CPU on every path
 };
 
 // What a mode gets when the user says nothing, for every command and the library alike:
 // stereo the CRF (CrfParams' defaults: on the evaluation pairs it halves the unary's bad-2
-// rate, docs/models.md); flow none, though its CRF takes a third off the end-point error,
+// rate, docs/models.md) and the fused SGM (FusedSgmParams' defaults: on those pairs half
+// the CRF's bad-2 rate and below StereoSGBM's on each); flow none, though its CRF takes a third off the end-point error,
 // because its labels are the whole grid of vectors: (2 range + 1)^2 floats per pixel
 // for the marginals alone (1.9 GB for a Sintel frame at range 16), so it is asked for
 // (flow_crf_defaults); change has no CRF.
@@ -58,8 +62,10 @@ struct MatchResult {
   cv::Mat flow;           // flow: CV_32FC2 winner-take-all, refined on the candidate grid
   cv::Mat change;         // change: CV_32FC1 probability of change, 1 / (1 + exp(2H))
   std::optional<CrfOutcome> crf;
+  cv::Mat sgm_disparity;  // stereo with SGM: CV_32FC1, NaN where SGM's left-right check fails
   MatchTimings timings;   // features and volume (zero when the volume was given)
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
+  double sgm_ms = 0.0;
 
   // One line: the share passing inverse matching and the CRF's iterations and times.
   std::string summary() const;
@@ -68,7 +74,8 @@ struct MatchResult {
 // Everything derived from `cost`, Matcher::cost_volume's of `first` and `second` for
 // `spec` (the CRF's colour features: `first`, and `second` for the right view). The CRF
 // runs on `device`, or on the CPU reference when it is null. std::invalid_argument for a
-// CRF on change, or a left-right check without a CRF or outside stereo.
+// CRF on change, a left-right check without a CRF or outside stereo, or SGM outside
+// stereo.
 MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
                               const cv::Mat& second, const Regularisation& regularisation,
                               const vk::Context* device);

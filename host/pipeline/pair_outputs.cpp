@@ -59,6 +59,10 @@ void write_stereo(const std::string& out, const MatchResult& r) {
   io::write_kitti_disparity(out + "/disparity.png", kitti);
   io::write_png(out + "/valid.png", r.valid);
   io::write_png(out + "/preview.png", io::colourise_disparity(r.disparity, d_min, d_max));
+  if (!r.sgm_disparity.empty()) {
+    io::write_pfm(out + "/disparity_sgm.pfm", r.sgm_disparity);
+    io::write_png(out + "/preview_sgm.png", io::colourise_disparity(r.sgm_disparity, d_min, std::max(d_max, d_min + 1)));
+  }
   if (!r.crf) return;
   io::write_pfm(out + "/disparity_crf.pfm", r.crf->disparity);
   cv::Mat confidence;
@@ -101,6 +105,7 @@ std::vector<std::string> pair_output_files(Task task, const OutputFiles& setting
   switch (task) {
     case Task::stereo:
       files.insert(files.end(), {"disparity.pfm", "disparity.png", "valid.png", "preview.png"});
+      if (regularisation.sgm) files.insert(files.end(), {"disparity_sgm.pfm", "preview_sgm.png"});
       if (crf) files.insert(files.end(), {"disparity_crf.pfm", "confidence.png", "preview_crf.png"});
       if (crf && regularisation.left_right_check) files.push_back("disparity_crf_lrc.pfm");
       break;

@@ -42,24 +42,25 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
 
 namespace {
 
-std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right, int max_disparity,
+std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
                                        const CensusWindow& window) {
   if (left.size() != right.size()) throw std::invalid_argument("census: the images differ in size");
   const cv::Mat grey_left = grey_of(left), grey_right = grey_of(right);
   const std::vector<std::uint64_t> census_left = census_transform(pixels_of(grey_left), left.cols, left.rows, window);
   const std::vector<std::uint64_t> census_right = census_transform(pixels_of(grey_right), left.cols, left.rows, window);
-  return census_cost_volume(census_left, census_right, left.cols, left.rows, 0, max_disparity + 1);
+  return census_cost_volume(census_left, census_right, left.cols, left.rows, d_min, disparities);
 }
 
 }  // namespace
 
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity, const CensusWindow& window,
                              const SgmParams& params) {
-  return sgm_disparity(census_bytes(left, right, max_disparity, window), left, 0, max_disparity + 1, params);
+  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window), left, 0, max_disparity + 1, params);
 }
 
-std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int max_disparity, const CensusWindow& window) {
-  const std::vector<std::uint8_t> bytes = census_bytes(left, right, max_disparity, window);
+std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
+                               const CensusWindow& window) {
+  const std::vector<std::uint8_t> bytes = census_bytes(left, right, d_min, disparities, window);
   std::vector<float> cost(bytes.size());
   for (std::size_t i = 0; i < bytes.size(); ++i)
     cost[i] = bytes[i] == kCensusOutside ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(bytes[i]);
@@ -98,6 +99,16 @@ std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised) {
     out[i] = std::isnan(normalised[i]) ? std::uint8_t{255}
                                        : static_cast<std::uint8_t>(std::lround(254.0f * std::clamp(normalised[i], 0.0f, 1.0f)));
   return out;
+}
+
+cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
+                            int disparities, const FusedSgmParams& params) {
+  if (!(params.learned_share >= 0.0f && params.learned_share <= 1.0f))
+    throw std::invalid_argument("fused SGM: the learned cost's share must lie in [0, 1]");
+  const std::vector<float> fused = fuse_costs(normalise_cost(learned),
+                                              normalise_cost(census_cost(left, right, d_min, disparities, params.census)),
+                                              params.learned_share);
+  return sgm_disparity(sgm_cost_bytes(fused), left, d_min, disparities, params.penalties);
 }
 
 }  // namespace matchboost

@@ -26,9 +26,10 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity,
                              const CensusWindow& window = {}, const SgmParams& params = {});
 
-// The Hamming cost of census_sgm_disparity as floats, NaN where x - d leaves the right
-// image (as the learned volume marks it), for normalise_cost and fusion.
-std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int max_disparity,
+// The Hamming cost of census_sgm_disparity over d_min .. d_min + disparities - 1 as
+// floats, NaN where x - d leaves the right image (as the learned volume marks it), for
+// normalise_cost and fusion.
+std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
                                const CensusWindow& window = {});
 
 // Costs of different scales made comparable (a learned volume, a census volume):
@@ -42,5 +43,22 @@ std::vector<float> fuse_costs(std::span<const float> a, std::span<const float> b
 
 // A normalised volume as SGM's 8-bit costs: round(254 rho), 255 (the largest) where NaN.
 std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised);
+
+// The learned cost fused with census through SGM: matchboost's SGM regularisation.
+// Penalties on the normalised 0..254 scale. P1 40, P2 480 were the best of (20, 240),
+// (40, 240), (40, 480), (80, 960) on the Middlebury 2005/2006 training scenes (bad-2 of
+// the fused cost 12.36 %, of the learned cost alone 14.74 %); the learned cost's share
+// 0.25 is the measured fusion (docs/models.md).
+struct FusedSgmParams {
+  SgmParams penalties{40, 480};
+  float learned_share = 0.25f;  // 1: the learned cost alone; 0: census alone
+  CensusWindow census;
+};
+
+// `learned`: the classifier's volume of left and right (cost = -H, NaN outside) over
+// d_min .. d_min + disparities - 1. CV_32FC1 disparities, NaN where the left-right check
+// fails.
+cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
+                            int disparities, const FusedSgmParams& params);
 
 }  // namespace matchboost

@@ -1,4 +1,4 @@
-#include "tools/crf_options.hpp"
+#include "tools/regularisation_options.hpp"
 
 #include "host/crf/flow_crf.hpp"
 
@@ -22,7 +22,7 @@ std::string number(float v) {
 
 }  // namespace
 
-void add_crf_options(cli::ArgParser& parser, std::optional<Task> task) {
+void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task) {
   const CrfParams d;
   const bool stereo = task == Task::stereo, flow = task == Task::flow;
   const std::string outputs = flow     ? "flow_crf.flo, preview_crf.png"
@@ -47,6 +47,16 @@ void add_crf_options(cli::ArgParser& parser, std::optional<Task> task) {
                 "disparity (off: plain Gaussian compatibility); see docs/models.md for the measured effect");
   parser.flag("crf-lrc", "stereo: also regularise the right view and keep the CRF disparities its CRF confirms\n"
               "within 1 px (left-right check; twice the CRF's time)");
+  if (flow) return;
+  const FusedSgmParams s;
+  parser.flag("sgm", std::string("stereo: semi-global matching of the learned cost fused with a census cost (the default") +
+                         (stereo ? "" : " for stereo") + "); writes disparity_sgm.pfm, preview_sgm.png");
+  parser.flag("no-sgm", "stereo: no SGM");
+  parser.option("sgm-p1", "P", std::to_string(s.penalties.p1), "SGM's penalty of a one-disparity step, on the 0..254 cost scale");
+  parser.option("sgm-p2", "P", std::to_string(s.penalties.p2),
+                "SGM's penalty of a larger step, divided by the intensity step along the path (at least P1)");
+  parser.option("sgm-fusion", "L", number(s.learned_share),
+                "the learned cost's share in SGM's cost, the rest census (1: the learned cost alone)");
 }
 
 Regularisation regularisation_from_options(const cli::ArgParser& parser, Task task) {
@@ -77,6 +87,23 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
   if (left_right_check && !regularisation.crf)
     throw cli::UsageError("--crf-lrc checks the CRF's result: it needs the CRF on");
   regularisation.left_right_check = left_right_check;
+  if (!parser.has("sgm")) return regularisation;
+
+  if (parser.is_set("sgm") && parser.is_set("no-sgm")) throw cli::UsageError("--sgm and --no-sgm exclude each other");
+  FusedSgmParams sgm;
+  sgm.penalties = {parser.get_int("sgm-p1"), parser.get_int("sgm-p2")};
+  if (sgm.penalties.p1 < 0 || sgm.penalties.p2 < sgm.penalties.p1 || sgm.penalties.p2 > 7936)
+    throw cli::UsageError("the SGM penalties need 0 <= --sgm-p1 <= --sgm-p2 <= 7936");
+  sgm.learned_share = static_cast<float>(parser.get_double("sgm-fusion"));
+  if (!(sgm.learned_share >= 0.0f && sgm.learned_share <= 1.0f)) throw cli::UsageError("--sgm-fusion must lie in [0, 1]");
+  if (parser.is_set("sgm")) {
+    if (task != Task::stereo) throw cli::UsageError(parser.command() + ": --sgm is for --mode stereo");
+    regularisation.sgm = sgm;
+  } else if (parser.is_set("no-sgm")) {
+    regularisation.sgm.reset();
+  } else if (regularisation.sgm) {
+    regularisation.sgm = sgm;
+  }
   return regularisation;
 }
 
