@@ -121,6 +121,7 @@ add_executable(matchboost
   tools/bench_stages.cpp
   tools/bench_crf.cpp
   tools/bench_endtoend.cpp
+  tools/bench_sgm.cpp
   tools/shipped_vocabularies.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp

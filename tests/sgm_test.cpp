@@ -2,6 +2,7 @@
 // kernels_ref/sgm.hpp, host/sgm/sgm_stereo.hpp): hand-worked values, the recurrence
 // against a direct recursive evaluation of its definition, and a shifted scene.
 
+#include "host/sgm/sgm_fast.hpp"
 #include "host/sgm/sgm_stereo.hpp"
 #include "kernels_ref/census.hpp"
 #include "kernels_ref/sgm.hpp"
@@ -96,6 +97,26 @@ TEST(Sgm, EqualsItsDefinitionOnOddShapes) {
     const SgmParams params{7, 90};
     EXPECT_EQ(sgm_aggregate(cost, grey, w, h, D, params), aggregate_by_definition(cost, grey, w, h, D, params));
   }
+}
+
+// The fast CPU path (host/sgm/sgm_fast.hpp) against the reference, both of its builds,
+// on odd shapes, more disparities than columns, flat and textured intensities, and the
+// largest penalty the 16-bit sums allow.
+TEST(Sgm, FastPathEqualsTheReferenceBitForBit) {
+  testing::Random random(29);
+  for (const auto& [w, h, D, p1, p2] : {std::tuple{37, 23, 17, 10, 120}, std::tuple{13, 1, 40, 40, 480},
+                                        std::tuple{1, 19, 9, 0, 0}, std::tuple{64, 31, 64, 255, 7936}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(D));
+    std::vector<std::uint8_t> cost(static_cast<std::size_t>(w * h * D)), grey(static_cast<std::size_t>(w * h));
+    for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
+    for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 255));
+    const SgmParams params{p1, p2};
+    const std::vector<std::uint16_t> reference = sgm_aggregate(cost, grey, w, h, D, params);
+    EXPECT_EQ(sgm_aggregate_fast(cost, grey, w, h, D, params, FastCpuKernel::best), reference);
+    EXPECT_EQ(sgm_aggregate_fast(cost, grey, w, h, D, params, FastCpuKernel::baseline), reference);
+  }
+  EXPECT_THROW(sgm_aggregate_fast(std::vector<std::uint8_t>(12), std::vector<std::uint8_t>(4), 2, 2, 4, {}),
+               std::invalid_argument);
 }
 
 TEST(Sgm, WithoutPenaltiesEveryPathIsTheCostItself) {

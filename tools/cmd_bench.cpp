@@ -52,13 +52,16 @@ int run_bench(std::span<char* const> args) {
                         "            and the flow CRF over the (2 --crf-flow-range + 1)^2 vectors on --crf-flow-crop;\n"
                         "  endtoend  a stereo pair as `matchboost stereo` computes it, on the --cv-crop: both\n"
                         "            representation stacks, the cost volume (--cv-disparities, --cv-stumps) and\n"
-                        "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths.\n"
+                        "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths;\n"
+                        "  sgm       semi-global matching of the --cv-crop's census cost over --sgm-disparities:\n"
+                        "            the aggregation on the reference and the fast CPU path (8-path updates/s), and\n"
+                        "            the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair.\n"
                         "Every device result is checked against the reference. The shipped default pair is the\n"
                         "full-size Middlebury Aloe pair from Debian's opencv-doc.");
   parser.option("left", "PATH", kAloeLeft, "left image");
   parser.option("right", "PATH", kAloeRight, "right image");
   parser.option("stages", "LIST", "integral,features,costvolume,endtoend",
-                "comma-separated stages to run (integral, features, costvolume, crf, endtoend)");
+                "comma-separated stages to run (integral, features, costvolume, crf, endtoend, sgm)");
   parser.option("channels", "N", "17", "integral: full-resolution channels (the paper's 17 average features)");
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
@@ -71,6 +74,7 @@ int run_bench(std::span<char* const> args) {
   parser.option("cv-stumps", "M", "100", "costvolume, endtoend: stumps of the random model (the paper: 5000)");
   parser.option("cv-reference-rows", "N", "0",
                 "costvolume: time the reference on the first N rows only (0 = the whole crop; the 'vs ref' ratios are per pixel)");
+  parser.option("sgm-disparities", "D", "128", "sgm: disparities 0 .. D-1 (KITTI's customary 128)");
   parser.option("crf-labels", "L", "64", "crf: disparities (labels)");
   parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
   parser.option("crf-flow-range", "R", "12", "crf: flow vectors up to R pixels a component (the shipped flow model's); 0: no flow row");
@@ -87,15 +91,17 @@ int run_bench(std::span<char* const> args) {
   integral.repeat = parser.get_int("repeat");
   if (integral.channels < 1 || integral.grid_channels < 1 || integral.cell < 1 || integral.repeat < 1)
     throw cli::UsageError("bench: --channels, --grid-channels, --cell and --repeat must be positive");
-  bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false, run_end_to_end = false;
+  bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false, run_end_to_end = false,
+       run_sgm = false;
   for (const std::string& stage : cli::split_commas(parser.get("stages"))) {
     if (stage == "integral") run_integral = true;
     else if (stage == "features") run_features = true;
     else if (stage == "costvolume") run_cost_volume = true;
     else if (stage == "crf") run_crf = true;
     else if (stage == "endtoend") run_end_to_end = true;
+    else if (stage == "sgm") run_sgm = true;
     else if (!stage.empty())
-      throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend)");
+      throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend, sgm)");
   }
 
   const cv::Mat left = io::read_colour(parser.get("left")), right = io::read_colour(parser.get("right"));
@@ -137,6 +143,11 @@ int run_bench(std::span<char* const> args) {
                                           parser.is_set("validation")};
     for (BenchRow& row : bench_end_to_end(left(crop).clone(), right(crop).clone(), config, end_to_end))
       rows.push_back(std::move(row));
+  }
+  if (run_sgm) {
+    const int disparities = parser.get_int("sgm-disparities");
+    if (disparities < 1) throw cli::UsageError("bench: --sgm-disparities must be positive");
+    for (BenchRow& row : bench_sgm(left(crop).clone(), right(crop).clone(), disparities)) rows.push_back(std::move(row));
   }
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());

@@ -1,6 +1,7 @@
 #include "host/sgm/sgm_stereo.hpp"
 
 #include "host/pipeline/disparity.hpp"
+#include "host/sgm/sgm_fast.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -30,8 +31,9 @@ cv::Mat grey_of(const cv::Mat& bgr) {
 cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
                       const SgmParams& params) {
   const cv::Mat grey = grey_of(left_bgr);
+  // The fast path: the reference's bits (tests/sgm_test.cpp), several times sooner.
   const std::vector<std::uint16_t> aggregated =
-      sgm_aggregate(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
+      sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
   const std::vector<float> as_float(aggregated.begin(), aggregated.end());  // exact: at most 65535
   const StereoVolume volume{grey.cols, grey.rows, disparities, d_min, as_float};
   cv::Mat disparity;

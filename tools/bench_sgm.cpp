@@ -1,0 +1,63 @@
+// `matchboost bench --stages sgm`: SGM's aggregation on the reference and the fast CPU
+// path (checked equal), and the whole census + SGM chain beside OpenCV's StereoSGBM on
+// the same pair, in one run.
+
+#include "host/evaluation/baselines.hpp"
+#include "host/sgm/sgm_fast.hpp"
+#include "host/sgm/sgm_stereo.hpp"
+#include "tools/bench_stages.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace matchboost::tools {
+
+namespace {
+
+template <typename Run>
+double timed_ms(const Run& run) {
+  const auto start = std::chrono::steady_clock::now();
+  run();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::vector<BenchRow> bench_sgm(const cv::Mat& left, const cv::Mat& right, int disparities) {
+  if (disparities < 1) throw std::invalid_argument("bench sgm: at least one disparity");
+  cv::Mat grey_left, grey_right;
+  cv::cvtColor(left, grey_left, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(right, grey_right, cv::COLOR_BGR2GRAY);
+  const int width = left.cols, height = left.rows;
+  const std::span<const std::uint8_t> grey(grey_left.ptr<std::uint8_t>(), grey_left.total());
+  const CensusWindow window;
+  const std::vector<std::uint8_t> cost = census_cost_volume(
+      census_transform(grey, width, height, window),
+      census_transform({grey_right.ptr<std::uint8_t>(), grey_right.total()}, width, height, window), width, height, 0,
+      disparities);
+  const SgmParams params;
+  std::vector<std::uint16_t> reference, fast;
+  const double reference_ms = timed_ms([&] { reference = sgm_aggregate(cost, grey, width, height, disparities, params); });
+  const double fast_ms = timed_ms([&] { fast = sgm_aggregate_fast(cost, grey, width, height, disparities, params); });
+  if (fast != reference) throw std::runtime_error("bench sgm: the fast CPU aggregation differs from the reference");
+  const double chain_ms = timed_ms([&] { census_sgm_disparity(left, right, disparities - 1); });
+  const double sgbm_ms = timed_ms([&] { evaluation::sgbm_disparity(left, right, disparities - 1); });
+
+  const long long pixels = static_cast<long long>(width) * height;
+  const double cells = static_cast<double>(pixels) * disparities;
+  const std::string variant = std::to_string(disparities) + " d x 8 paths";
+  const auto row = [&](const char* stage, const char* path, double ms, const std::string& what) {
+    BenchRow r{stage, what, path, ms, pixels, 0.0, ""};
+    r.candidates = cells;
+    r.extra_json = "\"path_updates_per_s\":" + std::to_string(cells * kSgmPaths / (ms * 1e-3));
+    return r;
+  };
+  return {row("sgm", "reference", reference_ms, variant), row("sgm", "cpu", fast_ms, variant),
+          row("sgm_chain", "cpu", chain_ms, "census + SGM, " + std::to_string(disparities) + " d"),
+          row("sgm_chain", "opencv_sgbm", sgbm_ms, "StereoSGBM, " + std::to_string(disparities) + " d")};
+}
+
+}  // namespace matchboost::tools
