@@ -15,7 +15,8 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // Index of the least finite cost of pixel (x, y), or -1.
-int best_index(const StereoVolume& v, int x, int y) {
+template <typename Volume>
+int best_index(const Volume& v, int x, int y) {
   int best = -1;
   float best_cost = 0.0f;
   for (int k = 0; k < v.disparities; ++k) {
@@ -28,9 +29,8 @@ int best_index(const StereoVolume& v, int x, int y) {
   return best;
 }
 
-}  // namespace
-
-cv::Mat winner_take_all(const StereoVolume& v) {
+template <typename Volume>
+cv::Mat winner_take_all_of(const Volume& v) {
   cv::Mat disparity(v.height, v.width, CV_32FC1);
   parallel_for(0, v.height, [&](std::ptrdiff_t row) {
     const int y = static_cast<int>(row);
@@ -47,7 +47,8 @@ cv::Mat winner_take_all(const StereoVolume& v) {
   return disparity;
 }
 
-cv::Mat inverse_match_valid(const StereoVolume& v, int tolerance) {
+template <typename Volume>
+cv::Mat inverse_match_valid_of(const Volume& v, int tolerance) {
   cv::Mat valid(v.height, v.width, CV_8UC1, cv::Scalar(0));
   parallel_for(0, v.height, [&](std::ptrdiff_t row) {
     const int y = static_cast<int>(row);
@@ -75,6 +76,15 @@ cv::Mat inverse_match_valid(const StereoVolume& v, int tolerance) {
     }
   });
   return valid;
+}
+
+}  // namespace
+
+cv::Mat winner_take_all(const StereoVolume& volume) { return winner_take_all_of(volume); }
+cv::Mat winner_take_all(const AggregatedVolume& volume) { return winner_take_all_of(volume); }
+cv::Mat inverse_match_valid(const StereoVolume& volume, int tolerance) { return inverse_match_valid_of(volume, tolerance); }
+cv::Mat inverse_match_valid(const AggregatedVolume& volume, int tolerance) {
+  return inverse_match_valid_of(volume, tolerance);
 }
 
 std::vector<float> mirrored_right_view(const StereoVolume& v) {

@@ -34,8 +34,7 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
   // The fast path: the reference's bits (tests/sgm_test.cpp), several times sooner.
   const std::vector<std::uint16_t> aggregated =
       sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
-  const std::vector<float> as_float(aggregated.begin(), aggregated.end());  // exact: at most 65535
-  const StereoVolume volume{grey.cols, grey.rows, disparities, d_min, as_float};
+  const AggregatedVolume volume{grey.cols, grey.rows, disparities, d_min, aggregated};
   cv::Mat disparity;
   cv::medianBlur(winner_take_all(volume), disparity, 3);
   disparity.setTo(std::numeric_limits<float>::quiet_NaN(), inverse_match_valid(volume) == 0);
