@@ -1,7 +1,6 @@
 #include "kernels_ref/sgm.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -9,17 +8,11 @@ namespace matchboost {
 
 namespace {
 
-struct Direction {
-  int dx, dy;
-};
-constexpr std::array<Direction, kSgmPaths> kDirections = {
-    {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}};
-
 // Adds L_r of one direction to `sum`. Pixels are visited row by row in the direction's
 // order (dy >= 0: top to bottom; dx >= 0: left to right), so p - r is always done before
 // p; L_r is kept for the previous and the current row only.
 void aggregate_path(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
-                    int disparities, const SgmParams& params, Direction r, std::span<std::uint16_t> sum) {
+                    int disparities, const SgmParams& params, SgmDirection r, std::span<std::uint16_t> sum) {
   const auto row_size = static_cast<std::size_t>(width) * static_cast<std::size_t>(disparities);
   std::vector<int> previous(row_size), current(row_size);
   const auto D = static_cast<std::size_t>(disparities);
@@ -66,7 +59,7 @@ std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std
   if (params.p1 < 0 || params.p2 < params.p1 || params.p2 > 7936)
     throw std::invalid_argument("SGM: the penalties need 0 <= P1 <= P2 <= 7936");
   std::vector<std::uint16_t> sum(cost.size(), 0);
-  for (const Direction r : kDirections) aggregate_path(cost, grey, width, height, disparities, params, r, sum);
+  for (const SgmDirection r : kSgmDirections) aggregate_path(cost, grey, width, height, disparities, params, r, sum);
   return sum;
 }
 

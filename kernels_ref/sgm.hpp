@@ -12,6 +12,7 @@
 // Integer arithmetic throughout, so a device kernel can equal it bit for bit.
 //
 // Layout: cost and S at [(y * width + x) * disparities + k], as the stump volume.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -23,8 +24,14 @@ struct SgmParams {
   int p2 = 120;  // a larger step, before the adaptation to the intensity step
 };
 
-// The 8 path directions (dx, dy): horizontal, vertical, both diagonals, both ways.
+// The 8 path directions (dx, dy): horizontal, vertical, both diagonals, both ways; the
+// order in which every implementation sums them.
+struct SgmDirection {
+  int dx, dy;
+};
 inline constexpr int kSgmPaths = 8;
+inline constexpr std::array<SgmDirection, kSgmPaths> kSgmDirections = {
+    {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}};
 
 // S, the cost summed over the 8 paths. `grey`: the left image's intensities (width x
 // height), for P2's adaptation. std::invalid_argument for sizes that disagree, P1 < 0,

@@ -3,20 +3,12 @@
 #include "util/parallel.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cstdlib>
 #include <stdexcept>
 
 namespace matchboost {
 
 namespace {
-
-struct Direction {
-  int dx, dy;
-};
-// The reference's paths, in its order.
-constexpr std::array<Direction, kSgmPaths> kDirections = {
-    {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}};
 
 // Every L is at most 255 + P2 <= 8191, so this stands for "no neighbour" beyond both
 // ends of a pixel's disparities, and with P1 (<= 7936) added it still fits int16.
@@ -46,7 +38,7 @@ inline void start(const std::uint8_t* c, std::int16_t* l, std::uint16_t* s, int 
 
 // One direction added to `sum`, in the reference's visiting order.
 inline void aggregate_path(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
-                           int D, const SgmParams& params, Direction r, std::uint16_t* sum) {
+                           int D, const SgmParams& params, SgmDirection r, std::uint16_t* sum) {
   const auto stride = static_cast<std::size_t>(D) + 2;  // a pixel's L with a kBeyond either side
   std::vector<std::int16_t> previous(static_cast<std::size_t>(width) * stride, kBeyond), current(previous);
   for (int step_y = 0; step_y < height; ++step_y) {
@@ -73,15 +65,15 @@ inline void aggregate_path(std::span<const std::uint8_t> cost, std::span<const s
   }
 }
 
-// The paths [first, last) of kDirections into `sum`, compiled twice.
+// The paths [first, last) of kSgmDirections into `sum`, compiled twice.
 void paths_baseline(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height, int D,
                     const SgmParams& params, std::size_t first, std::size_t last, std::uint16_t* sum) {
-  for (std::size_t i = first; i < last; ++i) aggregate_path(cost, grey, width, height, D, params, kDirections[i], sum);
+  for (std::size_t i = first; i < last; ++i) aggregate_path(cost, grey, width, height, D, params, kSgmDirections[i], sum);
 }
 [[gnu::target("avx2")]] void paths_avx2(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                         int width, int height, int D, const SgmParams& params, std::size_t first,
                                         std::size_t last, std::uint16_t* sum) {
-  for (std::size_t i = first; i < last; ++i) aggregate_path(cost, grey, width, height, D, params, kDirections[i], sum);
+  for (std::size_t i = first; i < last; ++i) aggregate_path(cost, grey, width, height, D, params, kSgmDirections[i], sum);
 }
 
 }  // namespace
