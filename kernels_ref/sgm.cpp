@@ -50,14 +50,19 @@ void aggregate_path(std::span<const std::uint8_t> cost, std::span<const std::uin
 
 }  // namespace
 
-std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                         int width, int height, int disparities, const SgmParams& params) {
+void check_sgm_input(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
+                     int disparities, const SgmParams& params) {
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   if (width < 1 || height < 1 || disparities < 1 || cost.size() != pixels * static_cast<std::size_t>(disparities) ||
       grey.size() != pixels)
     throw std::invalid_argument("SGM: the volume or the image does not match width x height x disparities");
   if (params.p1 < 0 || params.p2 < params.p1 || params.p2 > 7936)
     throw std::invalid_argument("SGM: the penalties need 0 <= P1 <= P2 <= 7936");
+}
+
+std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+                                         int width, int height, int disparities, const SgmParams& params) {
+  check_sgm_input(cost, grey, width, height, disparities, params);
   std::vector<std::uint16_t> sum(cost.size(), 0);
   for (const SgmDirection r : kSgmDirections) aggregate_path(cost, grey, width, height, disparities, params, r, sum);
   return sum;

@@ -39,4 +39,8 @@ inline constexpr std::array<SgmDirection, kSgmPaths> kSgmDirections = {
 std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                          int width, int height, int disparities, const SgmParams& params);
 
+// The checks sgm_aggregate (and every other implementation) makes first.
+void check_sgm_input(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
+                     int disparities, const SgmParams& params);
+
 }  // namespace matchboost

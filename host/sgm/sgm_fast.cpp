@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <stdexcept>
 
 namespace matchboost {
 
@@ -81,12 +80,7 @@ void paths_baseline(std::span<const std::uint8_t> cost, std::span<const std::uin
 std::vector<std::uint16_t> sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                               int width, int height, int disparities, const SgmParams& params,
                                               FastCpuKernel kernel) {
-  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  if (width < 1 || height < 1 || disparities < 1 || cost.size() != pixels * static_cast<std::size_t>(disparities) ||
-      grey.size() != pixels)
-    throw std::invalid_argument("SGM: the volume or the image does not match width x height x disparities");
-  if (params.p1 < 0 || params.p2 < params.p1 || params.p2 > 7936)
-    throw std::invalid_argument("SGM: the penalties need 0 <= P1 <= P2 <= 7936");
+  check_sgm_input(cost, grey, width, height, disparities, params);
   const bool avx2 = use_avx2(kernel);
   const std::size_t workers = std::min<std::size_t>(worker_count(), kSgmPaths);
   std::vector<std::vector<std::uint16_t>> partial(workers);
