@@ -320,9 +320,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
 BatchTotals run_batch(const BatchOptions& options) {
   if (options.devices.empty()) throw std::invalid_argument("batch: no devices");
   if (options.prefetch < 0) throw std::invalid_argument("batch: prefetch must be >= 0");
-  if (options.regularisation.crf && options.spec.task == Task::change)
-    throw std::invalid_argument("batch: the CRF is for stereo and flow");
-  if (options.regularisation.sgm && options.spec.task != Task::stereo) throw std::invalid_argument("batch: SGM is for stereo");
+  check_regularisation(options.spec.task, options.regularisation);  // before any pair is started
   datasets::scaled_size(cv::Size(1, 1), options.scale);  // std::invalid_argument unless finite and positive
   for (const ManifestPair& pair : options.pairs)
     if (pair.name == kLogFolderName)

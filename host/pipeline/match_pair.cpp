@@ -111,13 +111,17 @@ std::string MatchResult::summary() const {
   return line;
 }
 
-MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
-                              const cv::Mat& second, const Regularisation& regularisation,
-                              const vk::Context* device) {
-  if (regularisation.crf && spec.task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
-  if (regularisation.sgm && spec.task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
-  if (regularisation.left_right_check && (!regularisation.crf || spec.task != Task::stereo))
+void check_regularisation(Task task, const Regularisation& regularisation) {
+  if (regularisation.crf && task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
+  if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
+  if (regularisation.left_right_check && (!regularisation.crf || task != Task::stereo))
     throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
+}
+
+MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
+                                const cv::Mat& second, const Regularisation& regularisation,
+                                const vk::Context* device) {
+  check_regularisation(spec.task, regularisation);
   MatchResult r;
   r.spec = spec;
   r.width = first.cols;
@@ -137,7 +141,7 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
 }
 
 MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
-                      const Regularisation& regularisation, const BandProgress& progress) {
+                       const Regularisation& regularisation, const BandProgress& progress) {
   MatchTimings timings;
   std::vector<float> cost = matcher.cost_volume(first, second, spec.candidates, progress, &timings);
   MatchResult r = derive_match_result(spec, std::move(cost), first, second, regularisation, matcher.context());

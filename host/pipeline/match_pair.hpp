@@ -71,18 +71,21 @@ struct MatchResult {
   std::string summary() const;
 };
 
+// std::invalid_argument for a CRF on change, a left-right check without a CRF or outside
+// stereo, or SGM outside stereo.
+void check_regularisation(Task task, const Regularisation& regularisation);
+
 // Everything derived from `cost`, Matcher::cost_volume's of `first` and `second` for
 // `spec` (the CRF's colour features: `first`, and `second` for the right view). The CRF
-// runs on `device`, or on the CPU reference when it is null. std::invalid_argument for a
-// CRF on change, a left-right check without a CRF or outside stereo, or SGM outside
-// stereo.
+// runs on `device`, or on the CPU reference when it is null. std::invalid_argument where
+// check_regularisation refuses.
 MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
-                              const cv::Mat& second, const Regularisation& regularisation,
-                              const vk::Context* device);
+                                const cv::Mat& second, const Regularisation& regularisation,
+                                const vk::Context* device);
 
 // The volume on the matcher's path, then derive_match_result (the CRF where the volume
 // was computed).
 MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
-                      const Regularisation& regularisation, const BandProgress& progress = {});
+                       const Regularisation& regularisation, const BandProgress& progress = {});
 
 }  // namespace matchboost
