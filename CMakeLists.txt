@@ -30,7 +30,12 @@ endif()
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
 # calib3d: StereoBM / StereoSGBM, video: DIS optical flow (the baselines of `matchboost eval`).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d video)
+# imgcodecs for the tests only: its GDAL, codecs and friends are 150 MB of libraries a
+# bundle cannot carry (scripts/bundle.sh), so the program reads and writes images through
+# libpng and libjpeg (host/io/image_file.hpp), and the tests check those against it.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d video imgcodecs)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
@@ -106,8 +111,8 @@ target_sources(matchboost_core PRIVATE ${MATCHBOOST_CPU_STAGES})
 target_include_directories(matchboost_core PUBLIC
   ${CMAKE_SOURCE_DIR}
   ${CMAKE_SOURCE_DIR}/shaders/include)
-target_link_libraries(matchboost_core PUBLIC Vulkan::Vulkan Threads::Threads Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE matchboost_shaders)
+target_link_libraries(matchboost_core PUBLIC Vulkan::Vulkan Threads::Threads Eigen3::Eigen
+  opencv_core opencv_imgproc opencv_calib3d opencv_video PRIVATE matchboost_shaders PNG::PNG JPEG::JPEG)
 target_include_directories(matchboost_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # The reference must evaluate float expressions exactly as written (no fused multiply-add),
 # as the shaders do: stump thresholds and soft weights are compared across the two.

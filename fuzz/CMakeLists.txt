@@ -11,6 +11,10 @@ add_library(matchboost_fuzz_readers STATIC
   ${CMAKE_SOURCE_DIR}/host/io/pfm.cpp
   ${CMAKE_SOURCE_DIR}/host/io/flo.cpp
   ${CMAKE_SOURCE_DIR}/host/io/npy.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/image_file.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/png_codec.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/jpeg_codec.cpp
+  ${CMAKE_SOURCE_DIR}/host/io/pnm_codec.cpp
   ${CMAKE_SOURCE_DIR}/host/codebook/codebook.cpp
   ${CMAKE_SOURCE_DIR}/host/model/model.cpp
   ${CMAKE_SOURCE_DIR}/host/stack/representation_names.cpp
@@ -18,10 +22,10 @@ add_library(matchboost_fuzz_readers STATIC
 target_include_directories(matchboost_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/shaders/include)
 target_include_directories(matchboost_fuzz_readers SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # Headers only (model.hpp reaches the representation stack's declarations).
-target_link_libraries(matchboost_fuzz_readers PUBLIC Vulkan::Vulkan Eigen3::Eigen ${OpenCV_LIBS})
+target_link_libraries(matchboost_fuzz_readers PUBLIC Vulkan::Vulkan Eigen3::Eigen opencv_core opencv_imgproc PNG::PNG JPEG::JPEG)
 target_compile_options(matchboost_fuzz_readers PRIVATE ${MATCHBOOST_WARNINGS} -ffp-contract=off)
 
-set(MATCHBOOST_FUZZ_TARGETS codebook_file model_file pfm flo npy manifest)
+set(MATCHBOOST_FUZZ_TARGETS codebook_file model_file pfm flo npy manifest image)
 add_custom_target(matchboost_fuzzers)
 foreach(target ${MATCHBOOST_FUZZ_TARGETS})
   add_executable(fuzz_${target} fuzz_${target}.cpp)

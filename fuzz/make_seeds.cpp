@@ -4,6 +4,7 @@
 
 #include "host/io/atomic_file.hpp"
 #include "host/io/flo.hpp"
+#include "host/io/image_file.hpp"
 #include "host/io/npy.hpp"
 #include "host/io/pfm.hpp"
 #include "host/model/model.hpp"
@@ -63,6 +64,11 @@ int main(int argc, char** argv) {
     fs::create_directories(root / "pfm");
     io::write_pfm((root / "pfm" / "grey.pfm").string(), cv::Mat(2, 3, CV_32FC1, cv::Scalar(1.5f)));
     io::write_pfm((root / "pfm" / "colour.pfm").string(), cv::Mat(2, 1, CV_32FC3, cv::Scalar(1, 2, 3)));
+    fs::create_directories(root / "image");
+    io::write_png((root / "image" / "grey16.png").string(), cv::Mat(3, 2, CV_16UC1, cv::Scalar(300)));
+    io::write_png((root / "image" / "bgra.png").string(), cv::Mat(2, 3, CV_8UC4, cv::Scalar(1, 2, 3, 4)));
+    const std::string ppm = "P6\n# seed\n2 1\n255\n\x01\x02\x03\x04\x05\x06";
+    write(root / "image", "small.ppm", std::vector<unsigned char>(ppm.begin(), ppm.end()));
     fs::create_directories(root / "flo");
     io::write_flo((root / "flo" / "small.flo").string(), cv::Mat(2, 2, CV_32FC2, cv::Scalar(0.5f, -2.0f)));
     fs::create_directories(root / "npy");

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of the file readers (model, codebook, PFM, .flo, .npy,
-# manifest) with clang, AddressSanitizer and UndefinedBehaviorSanitizer in build-fuzz/,
+# manifest, images) with clang, AddressSanitizer and UndefinedBehaviorSanitizer in build-fuzz/,
 # and runs each for a bounded time from a seed corpus of valid files.
 #
 #   bash scripts/fuzz.sh [SECONDS_PER_TARGET [TARGET...]]     (default 60 s, every target)
@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(model_file codebook_file pfm flo npy manifest)
+[ ${#targets[@]} -gt 0 ] || targets=(model_file codebook_file pfm flo npy manifest image)
 
 command -v clang++ > /dev/null || { echo "fuzz: clang++ not found (apt-get install clang)" >&2; exit 1; }
 # -Werror stays with the GCC builds: clang warns about other things in code it did not write.

@@ -10,7 +10,8 @@ packages=(
   vulkan-validationlayers  # VK_LAYER_KHRONOS_validation, enabled by the tests
   glslang-tools            # glslangValidator: GLSL compute shaders -> SPIR-V at build time
   libeigen3-dev
-  libopencv-dev
+  libopencv-dev            # core, imgproc (features); imgcodecs for the tests only
+  libpng-dev libjpeg62-turbo-dev  # the program's image files (host/io/image_file.hpp)
   libopencv-calib3d-dev libopencv-video-dev  # StereoSGBM/StereoBM, DIS flow: the eval baselines (in libopencv-dev too)
   libgtest-dev
   opencv-doc               # carries the full-size Middlebury Aloe pair, the shipped demo input

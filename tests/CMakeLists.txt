@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 file(GLOB MATCHBOOST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(matchboost_tests ${MATCHBOOST_TEST_SOURCES})
-target_link_libraries(matchboost_tests PRIVATE matchboost_core GTest::gtest_main)
+# imgcodecs: OpenCV's own image reader and writer, the oracle matchboost's codecs are
+# checked against and a quick way to write fixtures; the program does not link it.
+target_link_libraries(matchboost_tests PRIVATE matchboost_core opencv_imgcodecs GTest::gtest_main)
 target_compile_options(matchboost_tests PRIVATE ${MATCHBOOST_WARNINGS})
 # End-to-end tests run the command-line program itself.
 add_dependencies(matchboost_tests matchboost)

@@ -5,7 +5,7 @@
 #include "host/io/kitti_png.hpp"
 #include "host/io/npy.hpp"
 #include "host/io/pfm.hpp"
-#include "host/io/png_bytes.hpp"
+#include "host/io/image_file.hpp"
 #include "host/model/random_model.hpp"
 #include "host/pipeline/compute_path.hpp"
 #include "stack_fixtures.hpp"

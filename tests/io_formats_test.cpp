@@ -206,10 +206,10 @@ TEST_F(IoKittiPng, WrongKindsOfPngAndDamagedFilesThrowNamingTheFile) {
   write_kitti_disparity(file("d.png"), cv::Mat(8, 8, CV_32FC1, cv::Scalar(3.0f)));
   const std::string good = contents(file("d.png"));
   overwrite(file("d.png"), good.substr(0, good.size() / 2));
-  expect_error([&] { read_kitti_disparity(file("d.png")); }, file("d.png"), "not a readable image");
+  expect_error([&] { read_kitti_disparity(file("d.png")); }, file("d.png"), "not a readable PNG: the file ends inside the image data");
   overwrite(file("d.png"), "GIF89a not a png");
   expect_error([&] { read_kitti_disparity(file("d.png")); }, file("d.png"), "not a readable image");
-  expect_error([&] { read_kitti_flow(file("absent.png")); }, file("absent.png"), "cannot open for reading: No such file or directory");
+  expect_error([&] { read_kitti_flow(file("absent.png")); }, file("absent.png"), "no such file");
 }
 
 TEST_F(IoKittiPng, UnwritableFolderThrowsAndLeavesNothing) {

@@ -2,7 +2,7 @@
 // Vulkan device, measured in one run so the two compare as ratios on the same machine.
 
 #include "host/codebook/codebook.hpp"
-#include "host/io/image_input.hpp"
+#include "host/io/image_file.hpp"
 #include "host/io/json_writer.hpp"
 #include "host/pipeline/stage_checks.hpp"
 #include "host/stack/representation_stack.hpp"

@@ -5,7 +5,7 @@
 
 #include "host/codebook/codebook.hpp"
 #include "host/codebook/vocabularies.hpp"
-#include "host/io/image_input.hpp"
+#include "host/io/image_file.hpp"
 #include "host/io/json_writer.hpp"
 #include "kernels_ref/soft_assign.hpp"
 #include "tools/cli.hpp"

@@ -3,7 +3,7 @@
 // tolerance. How a user checks a new GPU or driver against the reference.
 
 #include "host/datasets/synthetic_image.hpp"
-#include "host/io/image_input.hpp"
+#include "host/io/image_file.hpp"
 #include "host/model/random_model.hpp"
 #include "host/pipeline/verify.hpp"
 #include "tools/cli.hpp"

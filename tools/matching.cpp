@@ -1,7 +1,7 @@
 #include "tools/matching.hpp"
 
 #include "host/datasets/scaling.hpp"
-#include "host/io/image_input.hpp"
+#include "host/io/image_file.hpp"
 
 #include <unistd.h>
 

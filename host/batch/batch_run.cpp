@@ -2,7 +2,7 @@
 
 #include "host/batch/completion.hpp"
 #include "host/datasets/scaling.hpp"
-#include "host/io/image_input.hpp"
+#include "host/io/image_file.hpp"
 #include "host/io/json_writer.hpp"
 #include "host/model/model.hpp"
 

@@ -1,7 +1,7 @@
 #include "host/datasets/layouts.hpp"
 
 #include "host/io/flo.hpp"
-#include "host/io/png_bytes.hpp"
+#include "host/io/image_file.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -38,16 +38,6 @@ std::vector<fs::path> files_ending_with(const fs::path& folder, const std::strin
 const std::string& required_file(const std::string& path) {
   if (!is_file(path)) throw std::runtime_error(path + ": no such file");
   return path;
-}
-
-cv::Mat read_colour(const std::string& path) {
-  cv::Mat image = io::read_image_unchanged(required_file(path));
-  if (image.depth() == CV_16U) image.convertTo(image, CV_8U, 1.0 / 257.0);
-  if (image.depth() != CV_8U) throw std::runtime_error(path + ": not an 8- or 16-bit image");
-  if (image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
-  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
-  if (image.channels() != 3) throw std::runtime_error(path + ": has " + std::to_string(image.channels()) + " channels");
-  return image;
 }
 
 cv::Mat read_labels(const std::string& path) {
@@ -109,8 +99,8 @@ void read_images(const PairEntry& entry, GroundTruthPair& pair) {
   pair.name = entry.name;
   pair.first_path = entry.first_path;
   pair.second_path = entry.second_path;
-  pair.first = read_colour(entry.first_path);
-  pair.second = read_colour(entry.second_path);
+  pair.first = io::read_colour(entry.first_path);
+  pair.second = io::read_colour(entry.second_path);
   require_size(pair.second, entry.second_path, pair.first, entry.first_path);
 }
 

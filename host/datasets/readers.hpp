@@ -7,8 +7,6 @@
 
 namespace matchboost::datasets {
 
-// The image as 8-bit BGR (grey expanded, alpha dropped, 16-bit scaled down).
-cv::Mat read_colour(const std::string& path);
 // An 8-bit label image as CV_8UC1; a colour or palette file is accepted when its
 // channels agree at every pixel (a grey image saved as RGB), refused otherwise.
 cv::Mat read_labels(const std::string& path);

@@ -1,7 +1,7 @@
 #include "host/io/kitti_png.hpp"
 
 #include "host/io/mat_check.hpp"
-#include "host/io/png_bytes.hpp"
+#include "host/io/image_file.hpp"
 
 #include <algorithm>
 #include <cmath>

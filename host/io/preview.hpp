@@ -1,9 +1,9 @@
 #pragma once
 // Colour pictures of disparity maps and flow fields for people to look at (not for
 // reading back: use pfm.hpp, kitti_png.hpp, flo.hpp or npy.hpp for data). Both return
-// CV_8UC3 in OpenCV's B, G, R order, ready for write_png (png_bytes.hpp).
+// CV_8UC3 in OpenCV's B, G, R order, ready for write_png (image_file.hpp).
 
-#include "host/io/png_bytes.hpp"
+#include "host/io/image_file.hpp"
 
 #include <opencv2/core.hpp>
 

@@ -5,7 +5,7 @@
 #include "host/io/json_writer.hpp"
 #include "host/io/kitti_png.hpp"
 #include "host/io/pfm.hpp"
-#include "host/io/png_bytes.hpp"
+#include "host/io/image_file.hpp"
 #include "host/io/preview.hpp"
 
 #include <opencv2/imgproc.hpp>
