@@ -127,7 +127,7 @@ add_executable(matchboost
   tools/bench_crf.cpp
   tools/bench_endtoend.cpp
   tools/bench_sgm.cpp
-  tools/shipped_vocabularies.cpp
+  tools/shipped_assets.cpp
   tools/cmd_bench.cpp
   tools/cmd_codebooks.cpp
   tools/cmd_match.cpp
@@ -146,6 +146,24 @@ target_link_libraries(matchboost PRIVATE matchboost_core)
 # Shipped files the tools read (codebooks, models), found from any working directory.
 target_compile_definitions(matchboost PRIVATE MATCHBOOST_ASSET_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_compile_options(matchboost PRIVATE ${MATCHBOOST_WARNINGS})
+
+# `cmake --install` makes the relocatable bundle (scripts/bundle.sh): bin/matchboost, lib/
+# with every shared library it needs beyond the C and C++ runtime (the Vulkan loader
+# included, the driver not: the machine's own), the shipped models and vocabularies.
+# DT_RPATH, not DT_RUNPATH: a RUNPATH serves only the program's own dependencies, and the
+# libraries' dependencies (liblapack's libgfortran, ...) must come from lib/ as well.
+set_target_properties(matchboost PROPERTIES INSTALL_RPATH "$ORIGIN/../lib")
+target_link_options(matchboost PRIVATE -Wl,--disable-new-dtags)
+install(TARGETS matchboost
+  RUNTIME_DEPENDENCIES
+    PRE_EXCLUDE_REGEXES "^ld-linux" "^linux-vdso" "^libc\\.so" "^libm\\.so" "^libstdc\\+\\+\\.so" "^libgcc_s\\.so"
+                        "^libpthread\\.so" "^libdl\\.so" "^librt\\.so"
+  RUNTIME DESTINATION bin
+  LIBRARY DESTINATION lib)
+install(FILES assets/codebooks-middlebury2006.mbcb assets/stereo-middlebury2006.mbmodel
+              assets/flow-chairs-sintel-quarter.mbmodel assets/change-levir-cdnet.mbmodel
+        DESTINATION share/matchboost)
+install(PROGRAMS scripts/check.sh DESTINATION .)
 
 if(MATCHBOOST_BUILD_TESTS)
   enable_testing()

@@ -35,15 +35,18 @@ if [ -n "$lavapipe" ]; then
   ASAN_OPTIONS="$ASAN_OPTIONS:verify_asan_link_order=0"
 fi
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# Excluded, each only because it is prohibitively slow under ASan (scripts/test.sh runs
-# it in the normal build):
+# Excluded (scripts/test.sh runs each in the normal build):
+# - Bundle.*: they package the program and run it in an empty environment; an ASan
+#   program is not what a bundle ships, and without this script's LD_PRELOAD and
+#   suppressions there the drivers' leaks would be reported as its own.
+# and, only because it is prohibitively slow under ASan:
 # - RepresentationStackTest.KittiSizeBoxSumsEqualBruteForce: all four descriptors, soft
 #   assignment and the stack of a 1241 x 376 image, then brute-force box sums; 332 s under
 #   ASan on the 2-core development machine and past CTest's 600 s limit when it was
 #   loaded. Its point is the split into device limits at KITTI size; the same code under
 #   ASan runs at smaller sizes in the other RepresentationStackTest and IntegralEquivalence
 #   tests.
-excluded='^RepresentationStackTest\.KittiSizeBoxSumsEqualBruteForce$'
+excluded='^RepresentationStackTest\.KittiSizeBoxSumsEqualBruteForce$|^Bundle\.'
 ctest --test-dir build-asan --output-on-failure -j"$jobs" -E "$excluded"
 end=$(date +%s)
 echo "sanitizers: build $((built - start)) s, tests $((end - built)) s, total $((end - start)) s"

@@ -35,7 +35,8 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
 
   std::vector<BenchRow> rows;
   std::vector<float> reference;
-  for (const ComputePath path : {ComputePath::reference, ComputePath::cpu, ComputePath::vulkan}) {
+  bool reference_ran = false;
+  for (const ComputePath path : options.paths) {
     const Matcher matcher(m, {path, options.device, options.validation});  // set-up not timed
     const auto t0 = std::chrono::steady_clock::now();
     const PreparedPair pair = matcher.prepare(left, right);
@@ -49,8 +50,11 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
       throw std::runtime_error("end to end: " + std::to_string(messages.size()) +
                                " Vulkan validation message(s); first: " + messages.front());
 
-    if (path == ComputePath::reference) reference = cost;
-    if (path == ComputePath::cpu && !same_bits(cost, reference))
+    if (path == ComputePath::reference) {
+      reference = cost;
+      reference_ran = true;
+    }
+    if (path == ComputePath::cpu && reference_ran && !same_bits(cost, reference))
       throw std::runtime_error("end to end: the fast CPU volume differs from the reference");
     if (path == ComputePath::vulkan) {
       // The device's soft assignments may differ from the CPU's at near-ties, so its volume

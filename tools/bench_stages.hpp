@@ -2,6 +2,7 @@
 // The stages `matchboost bench` measures, each on the CPU reference and the device in
 // the same run, every device result checked against the reference.
 
+#include "host/pipeline/compute_path.hpp"
 #include "host/stack/representation_stack.hpp"
 #include "host/vk/context.hpp"
 #include "tools/bench_rows.hpp"
@@ -80,14 +81,19 @@ struct EndToEndBenchOptions {
   int stumps = 100;
   std::string device;  // as vk::ContextOptions::device
   bool validation = false;
+  // The paths to run, in this order. Without the reference, the fast CPU volume is not
+  // compared with it (the suite proves the two equal); at the paper's sizes the reference
+  // takes minutes.
+  std::vector<ComputePath> paths = {ComputePath::reference, ComputePath::cpu, ComputePath::vulkan};
 };
 
 // A stereo pair end to end, as `matchboost stereo` computes it: the representation
 // stacks of both images, the cost volume over disparities 0 .. D-1 with a seeded random
 // model of `stumps` stumps, and the winner-take-all disparity, through a Matcher on each
-// path (reference, fast CPU, Vulkan). Rows give the total and, in their JSON, each
-// stage's ms. Throws unless the fast CPU volume equals the reference's bit for bit and
-// the Vulkan volume equals the reference evaluated on the device's own integral images.
+// path of `paths` (reference, fast CPU, Vulkan). Rows give the total and, in their JSON,
+// each stage's ms. Throws unless the fast CPU volume equals the reference's bit for bit
+// (when both run) and the Vulkan volume equals the fast CPU path's (itself equal to the
+// reference's) evaluated on the device's own integral images.
 std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right, const StackConfig& config,
                                        const EndToEndBenchOptions& options);
 

@@ -4,6 +4,7 @@
 #include "host/codebook/codebook.hpp"
 #include "host/io/image_file.hpp"
 #include "host/io/json_writer.hpp"
+#include "host/pipeline/compute_path.hpp"
 #include "host/pipeline/stage_checks.hpp"
 #include "host/stack/representation_stack.hpp"
 #include "host/vk/context.hpp"
@@ -11,18 +12,16 @@
 #include "tools/bench_stages.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/shipped_vocabularies.hpp"
+#include "tools/shipped_assets.hpp"
 
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 namespace matchboost::tools {
 
 namespace {
-
-constexpr const char* kAloeLeft = "/usr/share/doc/opencv-doc/examples/data/aloeL.jpg";
-constexpr const char* kAloeRight = "/usr/share/doc/opencv-doc/examples/data/aloeR.jpg";
 
 // The top-left crop of an image of size `whole` that a WxH option asks for: each side
 // at most the image's, 0 for the whole side.
@@ -56,17 +55,17 @@ int run_bench(std::span<char* const> args) {
                         "  sgm       semi-global matching of the --cv-crop's census cost over --sgm-disparities:\n"
                         "            the aggregation on the reference and the fast CPU path (8-path updates/s), and\n"
                         "            the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair.\n"
-                        "Every device result is checked against the reference. The shipped default pair is the\n"
-                        "full-size Middlebury Aloe pair from Debian's opencv-doc.");
-  parser.option("left", "PATH", kAloeLeft, "left image");
-  parser.option("right", "PATH", kAloeRight, "right image");
+                        "Every device result is checked against the reference. The default pair is the full-size\n"
+                        "Middlebury Aloe pair from Debian's opencv-doc (a bundle carries a copy).");
+  parser.option("left", "PATH", demo_image("aloeL.jpg"), "left image");
+  parser.option("right", "PATH", demo_image("aloeR.jpg"), "right image");
   parser.option("stages", "LIST", "integral,features,costvolume,endtoend",
                 "comma-separated stages to run (integral, features, costvolume, crf, endtoend, sgm)");
   parser.option("channels", "N", "17", "integral: full-resolution channels (the paper's 17 average features)");
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
   parser.option("repeat", "N", "3", "integral: timed repetitions; the median is reported");
-  parser.option("codebooks", "FILE", kShippedCodebookFile, "features: vocabularies (see `matchboost codebooks`)");
+  parser.option("codebooks", "FILE", shipped_codebook_file(), "features: vocabularies (see `matchboost codebooks`)");
   parser.option("words", "N", "16",
                 "features, costvolume: use each codebook's first N words; 0 = all (the paper's 512: slow on lavapipe)");
   parser.option("cv-crop", "WxH", "450x375", "costvolume, crf, endtoend: top-left crop of the pair (0x0 = whole images)");
@@ -74,6 +73,8 @@ int run_bench(std::span<char* const> args) {
   parser.option("cv-stumps", "M", "100", "costvolume, endtoend: stumps of the random model (the paper: 5000)");
   parser.option("cv-reference-rows", "N", "0",
                 "costvolume: time the reference on the first N rows only (0 = the whole crop; the 'vs ref' ratios are per pixel)");
+  parser.option("endtoend-paths", "LIST", "reference,cpu,vulkan",
+                "endtoend: the paths to run (without the reference, the fast CPU path is not compared with it)");
   parser.option("sgm-disparities", "D", "128", "sgm: disparities 0 .. D-1 (KITTI's customary 128)");
   parser.option("crf-labels", "L", "64", "crf: disparities (labels)");
   parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
@@ -139,8 +140,15 @@ int run_bench(std::span<char* const> args) {
   if (run_crf)
     for (BenchRow& row : bench_crf(context, left(crop).clone(), right(crop).clone(), crf)) rows.push_back(std::move(row));
   if (run_end_to_end) {
-    const EndToEndBenchOptions end_to_end{cost_volume.disparities, cost_volume.stumps, parser.get("device"),
-                                          parser.is_set("validation")};
+    EndToEndBenchOptions end_to_end{cost_volume.disparities, cost_volume.stumps, parser.get("device"),
+                                    parser.is_set("validation")};
+    end_to_end.paths.clear();
+    for (const std::string& name : cli::split_commas(parser.get("endtoend-paths"))) {
+      const std::optional<ComputePath> path = compute_path_named(name);
+      if (!path) throw cli::UsageError("bench: --endtoend-paths: unknown path '" + name + "' (reference, cpu, vulkan)");
+      end_to_end.paths.push_back(*path);
+    }
+    if (end_to_end.paths.empty()) throw cli::UsageError("bench: --endtoend-paths names no path");
     for (BenchRow& row : bench_end_to_end(left(crop).clone(), right(crop).clone(), config, end_to_end))
       rows.push_back(std::move(row));
   }

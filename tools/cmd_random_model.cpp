@@ -6,6 +6,7 @@
 #include "host/model/random_model.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
+#include "tools/shipped_assets.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -17,7 +18,7 @@ int run_random_model(std::span<char* const> args) {
                         "Write a seeded random model (random rectangles, stumps, thresholds) over the given\n"
                         "vocabularies: the same seed gives the same file on every platform. For benchmarks\n"
                         "and tests; its costs carry no information.");
-  parser.option("codebooks", "FILE", MATCHBOOST_ASSET_DIR "/codebooks-middlebury2006.mbcb", "vocabularies to embed");
+  parser.option("codebooks", "FILE", shipped_codebook_file(), "vocabularies to embed");
   parser.option("out", "FILE", "", "model file to write (required)");
   parser.option("stumps", "M", "5000", "weak learners (the paper: 5000)");
   parser.option("rectangles", "N", "200", "rectangles per representation (the paper: 200)");

@@ -4,11 +4,12 @@
 
 #include "host/datasets/synthetic_image.hpp"
 #include "host/io/image_file.hpp"
+#include "host/io/json_writer.hpp"
 #include "host/model/random_model.hpp"
 #include "host/pipeline/verify.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
-#include "tools/shipped_vocabularies.hpp"
+#include "tools/shipped_assets.hpp"
 
 #include <cstdio>
 #include <iostream>
@@ -32,7 +33,9 @@ int run_verify(std::span<char* const> args) {
   parser.option("words", "N", "16", "words per vocabulary of the random model; 0 = all 512 (slow on lavapipe)");
   parser.option("disparities", "D", "8", "cost volume: stereo disparities 0 .. D-1");
   parser.flag("validation", "enable the Vulkan validation layer; any message fails verify");
+  parser.flag("json", "print JSON Lines (one object per stage, then a summary) instead of the table");
   if (!parser.parse(args, std::cout)) return 0;
+  const bool json = parser.is_set("json");
   if (parser.positional_count() == 1) throw cli::UsageError("verify: give both LEFT and RIGHT, or neither");
   const int disparities = parser.get_int("disparities");
   if (disparities < 1) throw cli::UsageError("verify: --disparities must be positive");
@@ -61,29 +64,43 @@ int run_verify(std::span<char* const> args) {
     model = model::load_model(parser.get("model"));
     model_text = parser.get("model");
   } else {
-    const StackConfig shipped = vocabularies_cut_to(kShippedCodebookFile, parser.get_int("words"), "verify");
+    const StackConfig shipped = vocabularies_cut_to(shipped_codebook_file(), parser.get_int("words"), "verify");
     model::RandomModelParams params;
     params.stumps = parser.get_int("stumps");
     model = model::random_model({shipped.codebooks.begin(), shipped.codebooks.end()}, params);
     model_text = "random, " + std::to_string(params.stumps) + " stumps, " + std::to_string(shipped.codebooks[0].words) + " words";
   }
-  std::printf("verify: device %s\n  input %dx%d: %s\n  model %s\n\n", context.info().describe().c_str(), first.cols,
-              first.rows, input_text.c_str(), model_text.c_str());
+  if (!json)
+    std::printf("verify: device %s\n  input %dx%d: %s\n  model %s\n\n", context.info().describe().c_str(), first.cols,
+                first.rows, input_text.c_str(), model_text.c_str());
   const VerifyInput in = prepare_verify_input(first, second, std::move(model), disparities, context);
 
-  std::printf("%-24s %-40s %-10s %s\n", "stage", "measured", "tolerance", "result");
+  if (!json) std::printf("%-24s %-40s %-10s %s\n", "stage", "measured", "tolerance", "result");
   int failures = 0;
   verify_stages(in, {}, [&](const StageVerdict& v) {
     failures += !v.pass;
-    std::printf("%-24s %-40s %-10s %s\n", v.stage.c_str(), v.measured.c_str(), v.tolerance.c_str(), v.pass ? "pass" : "FAIL");
+    if (json)
+      std::printf("%s\n", JsonObject().add("verify", v.key).add("stage", v.stage).add("measured", v.measured)
+                               .add("tolerance", v.tolerance).add("pass", v.pass).str().c_str());
+    else
+      std::printf("%-24s %-40s %-10s %s\n", v.stage.c_str(), v.measured.c_str(), v.tolerance.c_str(), v.pass ? "pass" : "FAIL");
     std::fflush(stdout);
   });
-  if (const auto messages = context.take_validation_messages(); !messages.empty()) {
-    std::printf("\nverify: %zu Vulkan validation message(s); first: %s\n", messages.size(), messages.front().c_str());
+  const auto messages = context.take_validation_messages();
+  if (!messages.empty()) {
+    if (!json) std::printf("\nverify: %zu Vulkan validation message(s); first: %s\n", messages.size(), messages.front().c_str());
     ++failures;
   }
-  std::printf("\nverify: %s\n", failures == 0 ? "every stage matches the reference"
-                                              : (std::to_string(failures) + " check(s) failed").c_str());
+  if (json) {
+    JsonObject summary;
+    summary.add("verify", "summary").add("device", context.info().describe()).add("width", first.cols)
+        .add("height", first.rows).add("input", input_text).add("model", model_text).add("failures", failures)
+        .add("validation_messages", static_cast<long long>(messages.size()));
+    std::printf("%s\n", summary.str().c_str());
+  } else {
+    std::printf("\nverify: %s\n", failures == 0 ? "every stage matches the reference"
+                                                : (std::to_string(failures) + " check(s) failed").c_str());
+  }
   return failures == 0 ? 0 : 1;
 }
 
