@@ -35,7 +35,7 @@ matchboost_cli_test(bench_json 0 "\"checked_against_reference\":true,\"stage\":\
 # Every path end to end on a small crop, each checked against the reference.
 matchboost_cli_test(bench_endtoend_json 0 "\"stage\":\"endtoend\",\"variant\":\"4 d x 20 stumps\",\"path\":\"reference\".*\"candidates_per_s\":.*\"stump_evals_per_s\":.*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"wta_ms\""
   bench --json --validation --stages endtoend --cv-crop 48x32 --cv-disparities 4 --cv-stumps 20 --words 8)
-matchboost_cli_test(bench_sgm_json 0 "\"stage\":\"sgm\",\"variant\":\"12 d x 8 paths\",\"path\":\"reference\".*\"path\":\"cpu\".*\"path_updates_per_s\":.*\"stage\":\"sgm_chain\".*\"path\":\"opencv_sgbm\""
+matchboost_cli_test(bench_sgm_json 0 "\"stage\":\"sgm\",\"variant\":\"12 d x 8 paths\",\"path\":\"reference\".*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"kernel_ms\":.*\"bands\":1.*\"path_updates_per_s\":.*\"stage\":\"sgm_chain\".*\"path\":\"opencv_sgbm\""
   bench --json --stages sgm --cv-crop 64x48 --sgm-disparities 12)
 matchboost_cli_test(bench_unknown_stage 2 "unknown stage 'warp'" bench --stages integral,warp)
 matchboost_cli_test(bench_missing_codebooks 1 "/nonexistent.mbcb" bench --stages features --codebooks /nonexistent.mbcb)

@@ -1,8 +1,9 @@
-// `matchboost bench --stages sgm`: SGM's aggregation on the reference and the fast CPU
-// path (checked equal), and the whole census + SGM chain beside OpenCV's StereoSGBM on
-// the same pair, in one run.
+// `matchboost bench --stages sgm`: SGM's aggregation on the reference, the fast CPU path
+// and the Vulkan device (each checked equal to the reference), and the whole census + SGM
+// chain beside OpenCV's StereoSGBM on the same pair, in one run.
 
 #include "host/evaluation/baselines.hpp"
+#include "host/sgm/sgm_device.hpp"
 #include "host/sgm/sgm_fast.hpp"
 #include "host/sgm/sgm_stereo.hpp"
 #include "tools/bench_stages.hpp"
@@ -26,7 +27,7 @@ double timed_ms(const Run& run) {
 
 }  // namespace
 
-std::vector<BenchRow> bench_sgm(const cv::Mat& left, const cv::Mat& right, int disparities) {
+std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities) {
   if (disparities < 1) throw std::invalid_argument("bench sgm: at least one disparity");
   cv::Mat grey_left, grey_right;
   cv::cvtColor(left, grey_left, cv::COLOR_BGR2GRAY);
@@ -43,6 +44,11 @@ std::vector<BenchRow> bench_sgm(const cv::Mat& left, const cv::Mat& right, int d
   const double reference_ms = timed_ms([&] { reference = sgm_aggregate(cost, grey, width, height, disparities, params); });
   const double fast_ms = timed_ms([&] { fast = sgm_aggregate_fast(cost, grey, width, height, disparities, params); });
   if (fast != reference) throw std::runtime_error("bench sgm: the fast CPU aggregation differs from the reference");
+  SgmDeviceKernel device_kernel(context);
+  device_kernel.aggregate(cost, grey, width, height, disparities, params);  // pipelines built, not timed
+  SgmRunStats device_stats;
+  if (device_kernel.aggregate(cost, grey, width, height, disparities, params, &device_stats) != reference)
+    throw std::runtime_error("bench sgm: the Vulkan aggregation differs from the reference");
   const double chain_ms = timed_ms([&] { census_sgm_disparity(left, right, disparities - 1); });
   const double sgbm_ms = timed_ms([&] { evaluation::sgbm_disparity(left, right, disparities - 1); });
 
@@ -55,7 +61,11 @@ std::vector<BenchRow> bench_sgm(const cv::Mat& left, const cv::Mat& right, int d
     r.extra_json = "\"path_updates_per_s\":" + std::to_string(cells * kSgmPaths / (ms * 1e-3));
     return r;
   };
-  return {row("sgm", "reference", reference_ms, variant), row("sgm", "cpu", fast_ms, variant),
+  BenchRow device_row = row("sgm", "vulkan", device_stats.wall_ms, variant);
+  device_row.extra_json += ",\"kernel_ms\":" + std::to_string(device_stats.kernel_ms) +
+                           ",\"bands\":" + std::to_string(device_stats.bands);
+  return {row("sgm", "reference", reference_ms, variant), row("sgm", "cpu", fast_ms, variant), device_row,
+          row("sgm", "vulkan_kernels", device_stats.kernel_ms, variant),
           row("sgm_chain", "cpu", chain_ms, "census + SGM, " + std::to_string(disparities) + " d"),
           row("sgm_chain", "opencv_sgbm", sgbm_ms, "StereoSGBM, " + std::to_string(disparities) + " d")};
 }

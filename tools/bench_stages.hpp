@@ -102,9 +102,10 @@ std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right
 namespace matchboost::tools {
 
 // SGM's aggregation of the pair's 9 x 7 census cost over 0 .. disparities - 1: the
-// reference and the fast CPU path (throws unless they are equal), with 8-path updates per
-// second; then the whole census + SGM chain (host/sgm/sgm_stereo.hpp) and OpenCV's
+// reference, the fast CPU path and the Vulkan device of `context` (throws unless all are
+// equal; the device's rows are its second run, the pipelines built), with 8-path updates
+// per second; then the whole census + SGM chain (host/sgm/sgm_stereo.hpp) and OpenCV's
 // StereoSGBM (MODE_SGBM, the baseline's parameters) on the same pair, wall times.
-std::vector<BenchRow> bench_sgm(const cv::Mat& left, const cv::Mat& right, int disparities);
+std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities);
 
 }  // namespace matchboost::tools

@@ -53,8 +53,8 @@ int run_bench(std::span<char* const> args) {
                         "            representation stacks, the cost volume (--cv-disparities, --cv-stumps) and\n"
                         "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths;\n"
                         "  sgm       semi-global matching of the --cv-crop's census cost over --sgm-disparities:\n"
-                        "            the aggregation on the reference and the fast CPU path (8-path updates/s), and\n"
-                        "            the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair.\n"
+                        "            the aggregation on the reference, the fast CPU path and Vulkan (8-path updates/s),\n"
+                        "            and the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair.\n"
                         "Every device result is checked against the reference. The default pair is the full-size\n"
                         "Middlebury Aloe pair from Debian's opencv-doc (a bundle carries a copy).");
   parser.option("left", "PATH", demo_image("aloeL.jpg"), "left image");
@@ -155,7 +155,7 @@ int run_bench(std::span<char* const> args) {
   if (run_sgm) {
     const int disparities = parser.get_int("sgm-disparities");
     if (disparities < 1) throw cli::UsageError("bench: --sgm-disparities must be positive");
-    for (BenchRow& row : bench_sgm(left(crop).clone(), right(crop).clone(), disparities)) rows.push_back(std::move(row));
+    for (BenchRow& row : bench_sgm(context, left(crop).clone(), right(crop).clone(), disparities)) rows.push_back(std::move(row));
   }
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());
