@@ -7,6 +7,7 @@
 #include "host/pipeline/pair_outputs.hpp"
 #include "stack_fixtures.hpp"
 #include "temp_folder.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -76,6 +77,25 @@ TEST_F(MatchPair, StereoGivesTheVolumeItsDecisionsAndTheDefaultCrfInMemory) {
   EXPECT_TRUE(plain.sgm_disparity.empty());
   EXPECT_EQ(cv::norm(plain.disparity, r.disparity, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::countNonZero(plain.valid != r.valid), 0);
+}
+
+// The fused SGM on the Vulkan device: the disparities of the CPU path, NaNs where they are.
+TEST_F(MatchPair, SgmOnTheVulkanDeviceGivesTheCpuPathsDisparities) {
+  const Matcher matcher(model_, matcher_options(choose_compute_path({ComputePath::cpu, {}})));
+  const MatchSpec spec = stereo_spec(0, 5);
+  Regularisation sgm_only;
+  sgm_only.sgm = FusedSgmParams{};
+  const std::vector<float> volume = matcher.cost_volume(left_, right_, spec.candidates);
+  const MatchResult on_cpu = derive_match_result(spec, volume, left_, right_, sgm_only, nullptr);
+  testing::vulkan().take_validation_messages();
+  const MatchResult on_device = derive_match_result(spec, volume, left_, right_, sgm_only, &testing::vulkan());
+  EXPECT_TRUE(testing::vulkan().take_validation_messages().empty());
+  EXPECT_FALSE(on_cpu.sgm_on_device);
+  EXPECT_TRUE(on_device.sgm_on_device);
+  ASSERT_EQ(on_device.sgm_disparity.size(), on_cpu.sgm_disparity.size());
+  EXPECT_EQ(std::memcmp(on_device.sgm_disparity.data, on_cpu.sgm_disparity.data,
+                        on_cpu.sgm_disparity.total() * sizeof(float)), 0);
+  EXPECT_NE(on_device.summary().find("SGM (fused with census, vulkan, "), std::string::npos) << on_device.summary();
 }
 
 TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {

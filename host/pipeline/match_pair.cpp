@@ -42,10 +42,12 @@ void derive_stereo(MatchResult& r, const cv::Mat& first, const cv::Mat& second, 
   r.crf_ms = ms_since(start);
 }
 
-void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const FusedSgmParams& params) {
+void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const FusedSgmParams& params,
+                const vk::Context* device) {
   const auto start = std::chrono::steady_clock::now();
   r.sgm_disparity =
-      fused_sgm_disparity(r.cost, first, second, r.spec.d_min, r.spec.d_max - r.spec.d_min + 1, params);
+      fused_sgm_disparity(r.cost, first, second, r.spec.d_min, r.spec.d_max - r.spec.d_min + 1, params, device);
+  r.sgm_on_device = device != nullptr;
   r.sgm_ms = ms_since(start);
 }
 
@@ -96,8 +98,8 @@ std::string MatchResult::summary() const {
                 spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
   std::string line = text;
   if (!sgm_disparity.empty()) {
-    std::snprintf(text, sizeof text, "; SGM (fused with census, %.0f ms): %.1f%% pass its left-right check", sgm_ms,
-                  percent_nonzero(sgm_disparity == sgm_disparity));
+    std::snprintf(text, sizeof text, "; SGM (fused with census, %s, %.0f ms): %.1f%% pass its left-right check",
+                  sgm_on_device ? "vulkan" : "cpu", sgm_ms, percent_nonzero(sgm_disparity == sgm_disparity));
     line += text;
   }
   if (!crf) return line;
@@ -132,7 +134,7 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
   switch (spec.task) {
     case Task::stereo:
       derive_stereo(r, first, second, regularisation, device);
-      if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm);
+      if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm, device);
       break;
     case Task::flow: derive_flow(r, first, regularisation, device); break;
     case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;

@@ -66,6 +66,7 @@ struct MatchResult {
   MatchTimings timings;   // features and volume (zero when the volume was given)
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
   double sgm_ms = 0.0;
+  bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
 
   // One line: the share passing inverse matching and the CRF's iterations and times.
   std::string summary() const;

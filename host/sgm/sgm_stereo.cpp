@@ -1,6 +1,7 @@
 #include "host/sgm/sgm_stereo.hpp"
 
 #include "host/pipeline/disparity.hpp"
+#include "host/sgm/sgm_device.hpp"
 #include "host/sgm/sgm_fast.hpp"
 
 #include <opencv2/imgproc.hpp>
@@ -29,11 +30,12 @@ cv::Mat grey_of(const cv::Mat& bgr) {
 }  // namespace
 
 cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
-                      const SgmParams& params) {
+                      const SgmParams& params, const vk::Context* device) {
   const cv::Mat grey = grey_of(left_bgr);
-  // The fast path: the reference's bits (tests/sgm_test.cpp), several times sooner.
+  // Both the reference's bits (tests/sgm_test.cpp, tests/sgm_device_test.cpp).
   const std::vector<std::uint16_t> aggregated =
-      sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
+      device ? SgmDeviceKernel(*device).aggregate(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params)
+             : sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
   const AggregatedVolume volume{grey.cols, grey.rows, disparities, d_min, aggregated};
   cv::Mat disparity;
   cv::medianBlur(winner_take_all(volume), disparity, 3);
@@ -55,8 +57,9 @@ std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right
 }  // namespace
 
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity, const CensusWindow& window,
-                             const SgmParams& params) {
-  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window), left, 0, max_disparity + 1, params);
+                             const SgmParams& params, const vk::Context* device) {
+  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window), left, 0, max_disparity + 1, params,
+                       device);
 }
 
 std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
@@ -103,13 +106,13 @@ std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised) {
 }
 
 cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
-                            int disparities, const FusedSgmParams& params) {
+                            int disparities, const FusedSgmParams& params, const vk::Context* device) {
   if (!(params.learned_share >= 0.0f && params.learned_share <= 1.0f))
     throw std::invalid_argument("fused SGM: the learned cost's share must lie in [0, 1]");
   const std::vector<float> fused = fuse_costs(normalise_cost(learned),
                                               normalise_cost(census_cost(left, right, d_min, disparities, params.census)),
                                               params.learned_share);
-  return sgm_disparity(sgm_cost_bytes(fused), left, d_min, disparities, params.penalties);
+  return sgm_disparity(sgm_cost_bytes(fused), left, d_min, disparities, params.penalties, device);
 }
 
 }  // namespace matchboost

@@ -5,6 +5,7 @@
 // aggregated volume (the right view's winner at x - d within 1 px, inverse_match_valid).
 // With the census cost (kernels_ref/census.hpp) this is libSGM's recipe and the yardstick
 // a learned matching cost has to pass.
+#include "host/vk/context.hpp"
 #include "kernels_ref/census.hpp"
 #include "kernels_ref/sgm.hpp"
 
@@ -18,13 +19,16 @@ namespace matchboost {
 
 // `cost` as sgm_aggregate takes it, for disparities d_min .. d_min + disparities - 1 of
 // the CV_8UC3 left image. CV_32FC1 disparities, NaN where the left-right check fails.
+// The aggregation runs on `device` when one is given (host/sgm/sgm_device.hpp), else on
+// the fast CPU path: the same bits either way.
 cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
-                      const SgmParams& params);
+                      const SgmParams& params, const vk::Context* device = nullptr);
 
 // Census of both grey images, its Hamming cost over 0 .. max_disparity, then
 // sgm_disparity. left, right: CV_8UC3 of one size.
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity,
-                             const CensusWindow& window = {}, const SgmParams& params = {});
+                             const CensusWindow& window = {}, const SgmParams& params = {},
+                             const vk::Context* device = nullptr);
 
 // The Hamming cost of census_sgm_disparity over d_min .. d_min + disparities - 1 as
 // floats, NaN where x - d leaves the right image (as the learned volume marks it), for
@@ -57,8 +61,8 @@ struct FusedSgmParams {
 
 // `learned`: the classifier's volume of left and right (cost = -H, NaN outside) over
 // d_min .. d_min + disparities - 1. CV_32FC1 disparities, NaN where the left-right check
-// fails.
+// fails; the aggregation on `device` as in sgm_disparity.
 cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
-                            int disparities, const FusedSgmParams& params);
+                            int disparities, const FusedSgmParams& params, const vk::Context* device = nullptr);
 
 }  // namespace matchboost
