@@ -6,10 +6,14 @@
 
 namespace matchboost {
 
-std::vector<std::uint64_t> census_transform(std::span<const std::uint8_t> grey, int width, int height,
-                                            const CensusWindow& window) {
+void check_census_window(const CensusWindow& window) {
   if (window.width < 1 || window.height < 1 || window.width % 2 == 0 || window.height % 2 == 0 || window.bits() > 64)
     throw std::invalid_argument("census: the window must be odd in both sides and hold at most 65 pixels");
+}
+
+std::vector<std::uint64_t> census_transform(std::span<const std::uint8_t> grey, int width, int height,
+                                            const CensusWindow& window) {
+  check_census_window(window);
   if (grey.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height))
     throw std::invalid_argument("census: the image is not width x height");
   const int rx = window.width / 2, ry = window.height / 2;

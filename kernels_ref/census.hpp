@@ -21,6 +21,10 @@ struct CensusWindow {
 
 inline constexpr std::uint8_t kCensusOutside = 255;
 
+// std::invalid_argument for a window that is even or exceeds 64 bits (every
+// implementation checks this first).
+void check_census_window(const CensusWindow& window);
+
 // `grey`: width x height intensities, row-major. std::invalid_argument for a window that
 // is even or exceeds 64 bits.
 std::vector<std::uint64_t> census_transform(std::span<const std::uint8_t> grey, int width, int height,

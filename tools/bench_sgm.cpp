@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -49,7 +50,13 @@ std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left,
   SgmRunStats device_stats;
   if (device_kernel.aggregate(cost, grey, width, height, disparities, params, &device_stats) != reference)
     throw std::runtime_error("bench sgm: the Vulkan aggregation differs from the reference");
-  const double chain_ms = timed_ms([&] { census_sgm_disparity(left, right, disparities - 1); });
+  cv::Mat chain_cpu, chain_device;
+  const double chain_ms = timed_ms([&] { chain_cpu = census_sgm_disparity(left, right, disparities - 1); });
+  const double chain_device_ms =
+      timed_ms([&] { chain_device = census_sgm_disparity(left, right, disparities - 1, {}, {}, &context); });
+  if (chain_cpu.size() != chain_device.size() ||
+      std::memcmp(chain_cpu.data, chain_device.data, chain_cpu.total() * sizeof(float)) != 0)
+    throw std::runtime_error("bench sgm: the census + SGM disparities on Vulkan differ from the CPU's");
   const double sgbm_ms = timed_ms([&] { evaluation::sgbm_disparity(left, right, disparities - 1); });
 
   const long long pixels = static_cast<long long>(width) * height;
@@ -67,6 +74,7 @@ std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left,
   return {row("sgm", "reference", reference_ms, variant), row("sgm", "cpu", fast_ms, variant), device_row,
           row("sgm", "vulkan_kernels", device_stats.kernel_ms, variant),
           row("sgm_chain", "cpu", chain_ms, "census + SGM, " + std::to_string(disparities) + " d"),
+          row("sgm_chain", "vulkan", chain_device_ms, "census + SGM, " + std::to_string(disparities) + " d"),
           row("sgm_chain", "opencv_sgbm", sgbm_ms, "StereoSGBM, " + std::to_string(disparities) + " d")};
 }
 

@@ -104,7 +104,8 @@ namespace matchboost::tools {
 // SGM's aggregation of the pair's 9 x 7 census cost over 0 .. disparities - 1: the
 // reference, the fast CPU path and the Vulkan device of `context` (throws unless all are
 // equal; the device's rows are its second run, the pipelines built), with 8-path updates
-// per second; then the whole census + SGM chain (host/sgm/sgm_stereo.hpp) and OpenCV's
+// per second; then the whole census + SGM chain (host/sgm/sgm_stereo.hpp) on the CPU and
+// on the device (throws unless their disparities are equal) and OpenCV's
 // StereoSGBM (MODE_SGBM, the baseline's parameters) on the same pair, wall times.
 std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities);
 

@@ -1,6 +1,7 @@
 #include "host/sgm/sgm_stereo.hpp"
 
 #include "host/pipeline/disparity.hpp"
+#include "host/sgm/census_device.hpp"
 #include "host/sgm/sgm_device.hpp"
 #include "host/sgm/sgm_fast.hpp"
 
@@ -46,9 +47,12 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
 namespace {
 
 std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
-                                       const CensusWindow& window) {
+                                       const CensusWindow& window, const vk::Context* device) {
   if (left.size() != right.size()) throw std::invalid_argument("census: the images differ in size");
   const cv::Mat grey_left = grey_of(left), grey_right = grey_of(right);
+  if (device)  // the reference's bits (tests/census_device_test.cpp)
+    return CensusDeviceKernel(*device).cost_volume(pixels_of(grey_left), pixels_of(grey_right), left.cols, left.rows,
+                                                   window, d_min, disparities);
   const std::vector<std::uint64_t> census_left = census_transform(pixels_of(grey_left), left.cols, left.rows, window);
   const std::vector<std::uint64_t> census_right = census_transform(pixels_of(grey_right), left.cols, left.rows, window);
   return census_cost_volume(census_left, census_right, left.cols, left.rows, d_min, disparities);
@@ -58,13 +62,13 @@ std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right
 
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity, const CensusWindow& window,
                              const SgmParams& params, const vk::Context* device) {
-  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window), left, 0, max_disparity + 1, params,
-                       device);
+  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window, device), left, 0, max_disparity + 1,
+                       params, device);
 }
 
 std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
-                               const CensusWindow& window) {
-  const std::vector<std::uint8_t> bytes = census_bytes(left, right, d_min, disparities, window);
+                               const CensusWindow& window, const vk::Context* device) {
+  const std::vector<std::uint8_t> bytes = census_bytes(left, right, d_min, disparities, window, device);
   std::vector<float> cost(bytes.size());
   for (std::size_t i = 0; i < bytes.size(); ++i)
     cost[i] = bytes[i] == kCensusOutside ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(bytes[i]);
@@ -110,7 +114,7 @@ cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left,
   if (!(params.learned_share >= 0.0f && params.learned_share <= 1.0f))
     throw std::invalid_argument("fused SGM: the learned cost's share must lie in [0, 1]");
   const std::vector<float> fused = fuse_costs(normalise_cost(learned),
-                                              normalise_cost(census_cost(left, right, d_min, disparities, params.census)),
+                                              normalise_cost(census_cost(left, right, d_min, disparities, params.census, device)),
                                               params.learned_share);
   return sgm_disparity(sgm_cost_bytes(fused), left, d_min, disparities, params.penalties, device);
 }

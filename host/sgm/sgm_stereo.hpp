@@ -25,7 +25,8 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
                       const SgmParams& params, const vk::Context* device = nullptr);
 
 // Census of both grey images, its Hamming cost over 0 .. max_disparity, then
-// sgm_disparity. left, right: CV_8UC3 of one size.
+// sgm_disparity. left, right: CV_8UC3 of one size. With `device`, census and SGM run there
+// (host/sgm/census_device.hpp): the same bits.
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity,
                              const CensusWindow& window = {}, const SgmParams& params = {},
                              const vk::Context* device = nullptr);
@@ -34,7 +35,7 @@ cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_
 // floats, NaN where x - d leaves the right image (as the learned volume marks it), for
 // normalise_cost and fusion.
 std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
-                               const CensusWindow& window = {});
+                               const CensusWindow& window = {}, const vk::Context* device = nullptr);
 
 // Costs of different scales made comparable (a learned volume, a census volume):
 // rho = 1 - exp(-max(0, c - c0) / s), c0 the volume's 1st percentile of finite costs,
@@ -61,7 +62,7 @@ struct FusedSgmParams {
 
 // `learned`: the classifier's volume of left and right (cost = -H, NaN outside) over
 // d_min .. d_min + disparities - 1. CV_32FC1 disparities, NaN where the left-right check
-// fails; the aggregation on `device` as in sgm_disparity.
+// fails; census and the aggregation on `device` when one is given.
 cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
                             int disparities, const FusedSgmParams& params, const vk::Context* device = nullptr);
 
