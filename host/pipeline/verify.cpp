@@ -1,10 +1,18 @@
 #include "host/pipeline/verify.hpp"
 
 #include "host/pipeline/stage_checks.hpp"
+#include "host/sgm/census_device.hpp"
+#include "host/sgm/sgm_device.hpp"
+#include "host/sgm/sgm_fast.hpp"
+#include "host/sgm/sgm_stereo.hpp"
 #include "host/stack/integral.hpp"
 #include "host/stumps/classifier.hpp"
 #include "kernels_ref/bow_cells.hpp"
+#include "kernels_ref/census.hpp"
 #include "kernels_ref/integral.hpp"
+#include "kernels_ref/sgm.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -107,6 +115,47 @@ Judgement verify_fast_cpu(const VerifyInput& in, bool perturb) {
                perturb);
 }
 
+// SGM's input: both images in grey, and the reference's census cost of the pair over the
+// stereo candidates' disparities.
+struct SgmInput {
+  cv::Mat grey_left, grey_right;
+  std::vector<std::uint8_t> census_cost;
+  int disparities = 0;
+  std::span<const std::uint8_t> left_pixels() const { return {grey_left.ptr<std::uint8_t>(), grey_left.total()}; }
+  std::span<const std::uint8_t> right_pixels() const { return {grey_right.ptr<std::uint8_t>(), grey_right.total()}; }
+};
+SgmInput sgm_input(const VerifyInput& in) {
+  SgmInput s;
+  cv::cvtColor(in.first, s.grey_left, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(in.second, s.grey_right, cv::COLOR_BGR2GRAY);
+  s.disparities = static_cast<int>(in.candidates.size());
+  const int w = in.first.cols, h = in.first.rows;
+  s.census_cost = census_cost_volume(census_transform(s.left_pixels(), w, h, {}), census_transform(s.right_pixels(), w, h, {}),
+                                     w, h, 0, s.disparities);
+  return s;
+}
+
+// The 9 x 7 census cost on the device against the reference.
+Judgement verify_census(const VerifyInput& in, bool perturb) {
+  const SgmInput s = sgm_input(in);
+  CensusDeviceKernel kernel(*in.context);
+  return exact(kernel.cost_volume(s.left_pixels(), s.right_pixels(), in.first.cols, in.first.rows, {}, 0, s.disparities),
+               s.census_cost, perturb);
+}
+
+// SGM's aggregation of the census cost with the fused SGM's penalties, on the device and
+// on the fast CPU path, against the reference.
+template <bool kOnDevice>
+Judgement verify_sgm(const VerifyInput& in, bool perturb) {
+  const SgmInput s = sgm_input(in);
+  const SgmParams params = FusedSgmParams{}.penalties;
+  const int w = in.first.cols, h = in.first.rows;
+  std::vector<std::uint16_t> result =
+      kOnDevice ? SgmDeviceKernel(*in.context).aggregate(s.census_cost, s.left_pixels(), w, h, s.disparities, params)
+                : sgm_aggregate_fast(s.census_cost, s.left_pixels(), w, h, s.disparities, params);
+  return exact(std::move(result), sgm_aggregate(s.census_cost, s.left_pixels(), w, h, s.disparities, params), perturb);
+}
+
 struct VerifyStage {
   const char* name;
   const char* key;
@@ -122,6 +171,9 @@ const std::vector<VerifyStage>& stages() {
       {"representation stacks", "stack", verify_stacks},
       {"cost volume (vulkan)", "costvolume", verify_cost_volume},
       {"cost volume (fast cpu)", "fastcpu", verify_fast_cpu},
+      {"census cost (vulkan)", "census", verify_census},
+      {"sgm (vulkan)", "sgm", verify_sgm<true>},
+      {"sgm (fast cpu)", "sgmfastcpu", verify_sgm<false>},
   };
   return stages;
 }
