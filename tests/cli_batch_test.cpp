@@ -345,7 +345,7 @@ TEST_F(BatchCommand, VerifyPassesOnTheTestDevice) {
   std::string log;
   ASSERT_EQ(exit_code(shell(verify, &log)), 0) << log;
   for (const char* row : {"integral images", "soft assignment", "representation stacks", "cost volume (vulkan)",
-                          "cost volume (fast cpu)", "census cost (vulkan)", "sgm (vulkan)", "sgm (fast cpu)"}) {
+                          "cost volume (fast cpu)", "census cost (vulkan)", "sgm (vulkan)", "sgm (fast cpu)", "crf (vulkan)"}) {
     const std::size_t at = log.find(row);
     ASSERT_NE(at, std::string::npos) << row << "\n" << log;
     EXPECT_NE(log.substr(at, log.find('\n', at) - at).find(" pass"), std::string::npos) << log;

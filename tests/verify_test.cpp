@@ -28,7 +28,7 @@ TEST_F(Verify, EveryStagePassesAndEachFailsWhenItsResultIsAltered) {
   const VerifyInput in = input();
   const std::vector<std::string> keys = verify_stage_keys();
   ASSERT_EQ(keys, (std::vector<std::string>{"integral", "assign", "stack", "costvolume", "fastcpu", "census", "sgm",
-                                            "sgmfastcpu"}));
+                                            "sgmfastcpu", "crf"}));
   std::vector<StageVerdict> streamed;
   const std::vector<StageVerdict> clean = verify_stages(in, {}, [&](const StageVerdict& v) { streamed.push_back(v); });
   ASSERT_EQ(clean.size(), keys.size());

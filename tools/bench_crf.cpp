@@ -48,7 +48,7 @@ std::vector<float> absolute_difference_volume(const cv::Mat& first, const cv::Ma
 // 168 750 beyond the bound after 5 and after 8 iterations, at most 5e-5 and 9e-5): the
 // bound holds but on kPlanarFraction of the pixels, and each argmax difference is a
 // near-tie or one of them.
-constexpr float kTieGap = 1e-4f, kPixelBound = 1e-5f;
+constexpr float kTieGap = kMarginalTieGap, kPixelBound = kMarginalPixelBound;
 constexpr double kPlanarFraction = 0.01;
 
 CrfParams timed_params(const CrfBenchOptions& options, bool planarity) {

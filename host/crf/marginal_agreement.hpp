@@ -17,6 +17,13 @@
 
 namespace matchboost {
 
+// The bounds the device's flat mean field is held to (tests/device_crf_test.cpp measures
+// them): messages and softmax are float on the device and double in the reference, which
+// leaves a marginal within 1e-5 (measured 3e-7 after 3 iterations; a wrong term moves
+// marginals by more than 1e-2), and a winner may differ only where the best two
+// marginals are within 1e-4.
+inline constexpr float kMarginalTieGap = 1e-4f, kMarginalPixelBound = 1e-5f;
+
 struct MarginalAgreement {
   double max_abs = 0.0, mean_abs = 0.0;  // over all pixels x labels
   std::size_t pixels = 0;

@@ -1,5 +1,8 @@
 #include "host/pipeline/verify.hpp"
 
+#include "host/crf/marginal_agreement.hpp"
+#include "host/crf/stereo_crf.hpp"
+#include "host/pipeline/disparity.hpp"
 #include "host/pipeline/stage_checks.hpp"
 #include "host/sgm/census_device.hpp"
 #include "host/sgm/sgm_device.hpp"
@@ -156,6 +159,30 @@ Judgement verify_sgm(const VerifyInput& in, bool perturb) {
   return exact(std::move(result), sgm_aggregate(s.census_cost, s.left_pixels(), w, h, s.disparities, params), perturb);
 }
 
+// The stereo CRF (CrfParams' defaults) on the pair's census cost, on the device against
+// the reference: every marginal within kCrfBound, winners the same but at near-ties. The
+// default weight (8) carries the device's float rounding further than the tests' weight
+// 2 (kMarginalPixelBound): measured max |difference| 3.8e-6 at 96 x 64 x 8 labels,
+// 4.6e-6 at 320 x 240 x 64, 1.4e-5 on the full-size Aloe pair at 16 labels, 5 iterations
+// each. A wrong term moves marginals by more than 1e-2; 1e-4 lies well between.
+constexpr float kCrfBound = 1e-4f;
+
+Judgement verify_crf(const VerifyInput& in, bool perturb) {
+  const int labels = static_cast<int>(in.candidates.size());
+  const std::vector<float> cost = census_cost(in.first, in.second, 0, labels);
+  const StereoVolume volume{in.first.cols, in.first.rows, labels, 0, cost};
+  const cv::Mat valid = inverse_match_valid(volume);
+  const CrfParams params;
+  const MeanFieldResult reference = regularise_stereo(volume, in.first, valid, params).mean_field;
+  MeanFieldResult device = regularise_stereo(volume, in.first, valid, params, in.context).mean_field;
+  if (perturb && !device.q.empty()) device.q[device.q.size() / 2] += 0.5f;
+  const MarginalAgreement a = compare_marginals(reference.q, device.q, labels, kMarginalTieGap, kCrfBound);
+  char measured[64], tolerance[32];
+  std::snprintf(measured, sizeof measured, "max |q difference| %.2g, %zu winners differ", a.max_abs, a.argmax_differ_not_tie);
+  std::snprintf(tolerance, sizeof tolerance, "%.0e", static_cast<double>(kCrfBound));
+  return {measured, tolerance, a.acceptable(0.0)};
+}
+
 struct VerifyStage {
   const char* name;
   const char* key;
@@ -174,6 +201,7 @@ const std::vector<VerifyStage>& stages() {
       {"census cost (vulkan)", "census", verify_census},
       {"sgm (vulkan)", "sgm", verify_sgm<true>},
       {"sgm (fast cpu)", "sgmfastcpu", verify_sgm<false>},
+      {"crf (vulkan)", "crf", verify_crf},
   };
   return stages;
 }

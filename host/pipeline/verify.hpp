@@ -38,7 +38,7 @@ VerifyInput prepare_verify_input(cv::Mat first, cv::Mat second, model::Model mod
 // One judged stage: what was compared, the measured difference, the tolerance.
 struct StageVerdict {
   std::string stage;  // "integral images", "cost volume (vulkan)", ...
-  std::string key;    // "integral", "assign", "stack", "costvolume", "fastcpu", "census", "sgm", "sgmfastcpu"
+  std::string key;    // "integral", "assign", "stack", "costvolume", "fastcpu", "census", "sgm", "sgmfastcpu", "crf"
   std::string measured, tolerance;
   bool pass = false;
 };

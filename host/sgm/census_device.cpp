@@ -76,6 +76,7 @@ std::vector<std::uint8_t> CensusDeviceKernel::cost_volume(std::span<const std::u
   vk::Buffer download(context_, volume_bytes, vk::MemoryUse::download);
   const std::uint64_t grey_slot = round_up(grey_bytes, alignment), census_slot = round_up(census_bytes, alignment);
 
+  const std::uint32_t max_groups = context_.info().max_workgroup_count[0];
   const auto dispatches = static_cast<std::uint32_t>(bands + 2);
   if (!stream_ || stream_capacity_ < dispatches) {
     stream_ = std::make_unique<vk::CommandStream>(context_, dispatches);
@@ -89,8 +90,8 @@ std::vector<std::uint8_t> CensusDeviceKernel::cost_volume(std::span<const std::u
   for (std::uint64_t image = 0; image < 2; ++image) {
     const std::array<vk::BufferRange, 2> bindings{{{&greys, image * grey_slot, grey_bytes},
                                                    {&census, image * census_slot, census_bytes}}};
-    stream_->dispatch(transform_, bindings, &transform_push, sizeof transform_push, {groups_for(pixels), 1, 1},
-                      "census_transform");
+    stream_->dispatch(transform_, bindings, &transform_push, sizeof transform_push,
+                      {groups_for(W), static_cast<std::uint32_t>(height), 1}, "census_transform");
   }
   stream_->barrier();
   for (int band = 0; band < bands; ++band) {
@@ -101,7 +102,8 @@ std::vector<std::uint8_t> CensusDeviceKernel::cost_volume(std::span<const std::u
     const std::array<vk::BufferRange, 3> bindings{{{&census, 0, census_bytes},
                                                    {&census, census_slot, census_bytes},
                                                    {&volume, offset, bytes}}};
-    stream_->dispatch(cost_, bindings, &push, sizeof push, {groups_for(bytes / 4), 1, 1}, "census_cost");
+    const std::uint32_t groups = groups_for(bytes / 4), per_row = std::min(groups, max_groups);
+    stream_->dispatch(cost_, bindings, &push, sizeof push, {per_row, (groups + per_row - 1) / per_row, 1}, "census_cost");
   }
   stream_->barrier();
   stream_->copy(volume, 0, download, 0, volume_bytes, "download");

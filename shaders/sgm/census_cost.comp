@@ -17,7 +17,8 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const uint word = gl_GlobalInvocationID.x;
+  // Workgroups in rows of gl_NumWorkGroups.x (a band may need more than one axis allows).
+  const uint word = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * gl_WorkGroupSize.x + gl_GlobalInvocationID.x;
   const uint elements = uint((p.y_end - p.y_begin) * p.width * p.disparities);
   if (word * 4u >= elements) return;
   uint packed = 0u;

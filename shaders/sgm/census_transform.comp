@@ -20,10 +20,10 @@ uint intensity(int x, int y) {
   return (grey[i >> 2] >> (8u * (i & 3u))) & 0xFFu;
 }
 
-void main() {
-  const int i = int(gl_GlobalInvocationID.x);
-  if (i >= p.width * p.height) return;
-  const int x = i % p.width, y = i / p.width;
+void main() {  // x along the workgroups' axis 0, y along axis 1
+  const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
+  if (x >= p.width) return;
+  const int i = y * p.width + x;
   const uint centre = intensity(x, y);
   const int rx = p.window_width / 2, ry = p.window_height / 2;
   uvec2 bits = uvec2(0u);
