@@ -28,9 +28,11 @@
 # (e.g. a KITTI pair: its full frame is the crop). The CPU reference never runs over a
 # whole paper-size volume.
 #
-# Output: FILE (default ./check-<host>-<UTC time>.jsonl): the steps' own JSON lines, each
-# followed by {"check":STEP,"exit_status":N,"seconds":S,"timed_out":B}; the steps' text
-# output in FILE's name with .log. Exit status: 0 when every step passed, 1 otherwise.
+# Output: FILE (default ./check-<host>-<UTC time>.jsonl): a header line
+# {"check_run":UTC time,"version":...,"quick":B,"host":...,"kernel":...,"nvidia_smi":GPU and
+# driver or "","vk_driver_files":...}, then the steps' own JSON lines, each step followed
+# by {"check":STEP,"exit_status":N,"seconds":S,"timed_out":B}; the steps' text output in
+# FILE's name with .log. Exit status: 0 when every step passed, 1 otherwise.
 #
 # The Vulkan driver is the machine's: VK_DRIVER_FILES (or VK_ICD_FILENAMES) if set, else
 # the loader's usual places, and NVIDIA's container location
@@ -128,6 +130,16 @@ else
   sgm=(--cv-crop 1241x376 --sgm-disparities 128)
 fi
 
+# json_string TEXT: TEXT as a JSON string (backslashes, quotes and control characters escaped).
+json_string() {
+  printf '"%s"' "$(printf '%s' "$1" | sed 's/\\/\\\\/g; s/"/\\"/g' | tr -d '\000-\037')"
+}
+version=$(head -n 1 "$here/README.txt" 2> /dev/null | sed -n 's/^matchboost \([^:]*\):.*/\1/p')
+gpu=$(nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2> /dev/null | head -n 1)
+printf '{"check_run":%s,"version":%s,"quick":%s,"host":%s,"kernel":%s,"nvidia_smi":%s,"vk_driver_files":%s}\n' \
+  "$(json_string "$(date -u +%Y-%m-%dT%H:%M:%SZ)")" "$(json_string "${version:-unknown}")" \
+  "$([ "$quick" -eq 1 ] && echo true || echo false)" "$(json_string "$(hostname 2> /dev/null)")" \
+  "$(json_string "$(uname -r)")" "$(json_string "$gpu")" "$(json_string "${VK_DRIVER_FILES:-}")" >> "$out"
 echo "check.sh: $binary, JSON lines in $out"
 run devices 30 devices --json
 run verify 120 verify --json "${device_args[@]}" "${verify[@]}"

@@ -8,7 +8,8 @@ target_compile_options(matchboost_tests PRIVATE ${MATCHBOOST_WARNINGS})
 # End-to-end tests run the command-line program itself.
 add_dependencies(matchboost_tests matchboost)
 target_compile_definitions(matchboost_tests PRIVATE MATCHBOOST_BINARY="$<TARGET_FILE:matchboost>"
-  MATCHBOOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MATCHBOOST_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  MATCHBOOST_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MATCHBOOST_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  MATCHBOOST_VERSION="${PROJECT_VERSION}")
 include(GoogleTest)
 gtest_discover_tests(matchboost_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

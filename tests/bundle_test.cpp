@@ -144,6 +144,8 @@ TEST_F(Bundle, CheckQuickPassesEveryStepFromTheExtractedTarball) {
   for (const char* step : {"devices", "verify", "costvolume", "crf", "endtoend", "sgm", "stereo"})
     EXPECT_NE(lines.find("{\"check\":\"" + std::string(step) + "\",\"exit_status\":0,"), std::string::npos) << step << "\n"
                                                                                                             << output;
+  EXPECT_EQ(lines.rfind("{\"check_run\":", 0), 0u) << lines.substr(0, 200);  // the run's header line first
+  EXPECT_NE(lines.find("\"version\":\"" MATCHBOOST_VERSION "\",\"quick\":true"), std::string::npos) << lines.substr(0, 300);
   EXPECT_NE(lines.find("\"stage\":\"costvolume\""), std::string::npos);
   EXPECT_NE(lines.find("\"stump_evals_per_s\":"), std::string::npos);
   EXPECT_NE(lines.find("{\"stereo_accuracy\":\"model_sgm\""), std::string::npos);
