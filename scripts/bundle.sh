@@ -4,8 +4,8 @@
 # lib/ through its RPATH ($ORIGIN/../lib), lib/ holds every shared library the program
 # needs beyond the C and C++ runtime (glibc, libstdc++, libgcc_s), the Vulkan loader
 # included; the driver is the machine's. share/matchboost/ holds the shipped models and
-# vocabularies and the Aloe demo pair, check.sh the acceptance run. Built on Debian 12,
-# so it runs on systems with that glibc (2.36) or newer (Ubuntu 24.04, ...).
+# vocabularies and the Aloe demo pair, check.sh the acceptance run. Built on Debian 12, it
+# needs glibc 2.35 and GCC 12's libstdc++ or newer (Ubuntu 22.04 and 24.04, ...).
 #
 #   bash scripts/bundle.sh [--build-dir DIR] [--out DIR]
 #
