@@ -16,6 +16,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <tuple>
+#include <vector>
 
 namespace matchboost::datasets {
 namespace {
@@ -332,6 +335,42 @@ TEST_F(DatasetReaders, LevirLabelsAndMissingImageNamed) {
     ADD_FAILURE() << "a label without its images was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("A/train_2.png: no such file"), std::string::npos) << e.what();
+  }
+}
+
+// SZTAKI AirChange and OSCD: one pair per folder under fixed names, named after the folder;
+// a label outside 0 / 255 and a missing second image refused by name.
+TEST_F(DatasetReaders, SztakiAndOscdOnePairPerFolder) {
+  for (const auto& [layout, first, second, truth] :
+       {std::tuple{"sztaki", "im1.png", "im2.png", "gt.png"}, std::tuple{"oscd", "img1.png", "img2.png", "cm.png"}}) {
+    SCOPED_TRACE(layout);
+    const fs::path root = folder() / layout;
+    image(dir(std::string(layout) + "/Site_1") / first, 1);
+    image(root / "Site_1" / second, 2);
+    grey(root / "Site_1" / truth, [](int x, int) { return x < 2 ? 255 : 0; });
+    const GroundTruthPair p = only(root.string(), Task::change, layout);
+    EXPECT_EQ(p.name, "Site_1");
+    EXPECT_EQ(p.change.at<unsigned char>(0, 1), kChangeYes);
+    EXPECT_EQ(p.change.at<unsigned char>(0, 2), kChangeNone);
+    image(dir(std::string(layout) + "/Site_2") / first, 3);
+    grey(root / "Site_2" / truth, [](int, int) { return 0; });
+    try {
+      list_pairs(root.string(), Task::change);
+      ADD_FAILURE() << "a pair without its second image was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("Site_2/" + std::string(second) + ": no such file"), std::string::npos) << e.what();
+    }
+    image(root / "Site_2" / second, 4);
+    grey(root / "Site_2" / truth, [](int x, int) { return x == 0 ? 128 : 0; });
+    const std::vector<PairEntry> pairs = list_pairs(root.string(), Task::change);
+    ASSERT_EQ(pairs.size(), 2u);
+    try {
+      load_pair(pairs[1], Task::change, 1.0);
+      ADD_FAILURE() << "a grey label was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(truth) + ": value 128 at (0, 0) is not a label"), std::string::npos)
+          << e.what();
+    }
   }
 }
 

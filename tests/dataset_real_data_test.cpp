@@ -86,11 +86,11 @@ TEST_F(RealData, FlowAndChangeFoldersAsDocumented) {
             (std::map<std::string, int>{{"flyingchairs", 2}}));
 
   const auto change = list_pairs((kData / "change/eval").string(), Task::change);
-  EXPECT_EQ(layouts(change), (std::map<std::string, int>{{"cdnet", 24}, {"levir", 3}}));
+  EXPECT_EQ(layouts(change), (std::map<std::string, int>{{"cdnet", 24}, {"levir", 3}, {"oscd", 2}, {"sztaki", 2}}));
   const GroundTruthPair office = load_pair(change.at(0), Task::change);
   EXPECT_EQ(office.first.size(), cv::Size(360, 240));
   EXPECT_EQ(layouts(list_pairs((kData / "change/train").string(), Task::change)),
-            (std::map<std::string, int>{{"cdnet", 24}, {"levir", 8}}));
+            (std::map<std::string, int>{{"cdnet", 24}, {"levir", 8}, {"oscd", 10}, {"sztaki", 10}}));
 }
 
 }  // namespace

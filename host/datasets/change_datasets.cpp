@@ -6,6 +6,10 @@
 //    shadow = no change; 85 outside the ROI and 170 unknown motion = unknown.
 //  * LEVIR-CD (Chen & Shi 2020): A/<name>.png (before), B/<name>.png (after),
 //    label/<name>.png, 255 = changed, 0 = unchanged.
+//  * SZTAKI AirChange (Benedek & Sziranyi 2009), one pair per folder: im1.png, im2.png,
+//    gt.png (255 changed, 0 not).
+//  * OSCD (Daudt et al. 2018), one pair per folder: img1.png (before), img2.png (after),
+//    cm.png (255 changed, 0 not).
 #include "host/datasets/layouts.hpp"
 
 #include <fstream>
@@ -92,7 +96,8 @@ bool list_levir(const fs::path& folder, const std::string& base, std::vector<Pai
   return true;
 }
 
-GroundTruthPair read_levir(const PairEntry& entry) {
+// The pair of a 0 / 255 change mask (LEVIR, SZTAKI, OSCD).
+GroundTruthPair read_binary_change(const PairEntry& entry) {
   GroundTruthPair pair;
   read_images(entry, pair);
   pair.change = map_labels(
@@ -101,9 +106,32 @@ GroundTruthPair read_levir(const PairEntry& entry) {
   return pair;
 }
 
+// A folder holding one pair under fixed names: the pair named after the folder.
+struct SinglePairNames {
+  const char *first, *second, *truth;
+};
+bool list_single_pair(const Layout& layout, const SinglePairNames& names, const fs::path& folder,
+                      const std::string& base, std::vector<PairEntry>& out) {
+  if (!is_file(folder / names.truth) || !is_file(folder / names.first)) return false;
+  PairEntry e = make_entry(layout, base, folder / names.first, folder / names.second, folder / names.truth);
+  required_file(e.second_path);
+  out.push_back(std::move(e));
+  return true;
+}
+
+constexpr SinglePairNames kSztakiNames{"im1.png", "im2.png", "gt.png"}, kOscdNames{"img1.png", "img2.png", "cm.png"};
+bool list_sztaki(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out) {
+  return list_single_pair(kSztaki, kSztakiNames, folder, base, out);
+}
+bool list_oscd(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out) {
+  return list_single_pair(kOscd, kOscdNames, folder, base, out);
+}
+
 }  // namespace
 
 const Layout kCdnet{"cdnet", Task::change, list_cdnet, read_cdnet};
-const Layout kLevir{"levir", Task::change, list_levir, read_levir};
+const Layout kLevir{"levir", Task::change, list_levir, read_binary_change};
+const Layout kSztaki{"sztaki", Task::change, list_sztaki, read_binary_change};
+const Layout kOscd{"oscd", Task::change, list_oscd, read_binary_change};
 
 }  // namespace matchboost::datasets

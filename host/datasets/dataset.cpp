@@ -13,7 +13,8 @@ namespace {
 
 const Layout* const kLayouts[] = {&kMiddlebury2006, &kMiddleburyV2, &kMiddlebury2001, &kMiddlebury2014,
                                   &kKitti2012,      &kKitti2015,    &kFlyingThings3d, &kSintel,
-                                  &kMiddleburyFlow, &kFlyingChairs, &kCdnet,          &kLevir};
+                                  &kMiddleburyFlow, &kFlyingChairs, &kCdnet,          &kLevir,
+                                  &kSztaki,         &kOscd};
 
 // The name stem of a folder's pairs: its path below `root` with '/' as '_' (the root's
 // own name when it is the root).

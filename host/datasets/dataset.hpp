@@ -34,7 +34,7 @@ inline constexpr unsigned char kChangeUnknown = 128;
 // Where a pair lives, before it is read (listing a dataset reads no pixels).
 struct PairEntry {
   std::string name;
-  std::string layout;  // e.g. "middlebury2006", "middlebury_v2", "kitti2012", "sintel", "flyingchairs", "cdnet", "levir"
+  std::string layout;  // e.g. "middlebury2006", "middlebury_v2", "kitti2012", "sintel", "flyingchairs", "cdnet", "levir", "sztaki", "oscd"
   std::string first_path, second_path, truth_path;
   std::vector<std::string> extra_paths;  // layout-specific (masks, ROI, ...)
   double truth_divisor = 1.0;  // stored ground-truth value / truth_divisor = pixels at stored size

@@ -29,7 +29,7 @@ struct Layout {
 extern const Layout kMiddlebury2006, kMiddleburyV2, kMiddlebury2001, kMiddlebury2014;
 extern const Layout kKitti2012, kKitti2015, kFlyingThings3d;
 extern const Layout kSintel, kMiddleburyFlow, kFlyingChairs;
-extern const Layout kCdnet, kLevir;
+extern const Layout kCdnet, kLevir, kSztaki, kOscd;
 
 // --- shared readers (layout_readers.cpp); all throw std::runtime_error naming the path ---
 
