@@ -103,6 +103,11 @@ TEST(ChangeMetrics, AccuracyRecallPrecisionPerClass) {
   EXPECT_DOUBLE_EQ(s.mean_recall, (2.0 / 3.0 + 0.8) / 2.0);
   EXPECT_DOUBLE_EQ(s.precision_change, 2.0 / 3.0);
   EXPECT_DOUBLE_EQ(s.precision_none, 4.0 / 5.0);
+  EXPECT_DOUBLE_EQ(s.f1_change, 4.0 / 6.0);
+  EXPECT_DOUBLE_EQ(s.iou_change, 2.0 / 4.0);
+  // Chance agreement (3 x 3 + 5 x 5) / 64 = 17 / 32: kappa (3/4 - 17/32) / (15/32) = 7 / 15.
+  EXPECT_NEAR(s.kappa, 7.0 / 15.0, 1e-12);
+  EXPECT_TRUE(std::isnan(change_scores(ChangeCounts{0, 0, 5, 0}).kappa));  // all one class: chance agreement 1
   ChangeCounts pooled = c;
   pooled += c;
   EXPECT_EQ(pooled.true_none, 8u);

@@ -62,11 +62,13 @@ std::vector<ScoreColumn> columns(datasets::Task task) {
   if (task == datasets::Task::stereo) return stereo_score_columns();
   if (task == datasets::Task::flow) return {{"epe_all", false}, {"epe_noc", false}};
   return {{"accuracy", true},         {"recall_change", true},    {"recall_none", true}, {"mean_recall", true},
-          {"precision_change", true}, {"precision_none", true}, {"mean_precision", true}};
+          {"precision_change", true}, {"precision_none", true}, {"mean_precision", true}, {"f1_change", true},
+          {"iou_change", true},       {"kappa", false}};
 }
 
 std::vector<double> change_row(const evaluation::ChangeScores& s) {
-  return {s.accuracy, s.recall_change, s.recall_none, s.mean_recall, s.precision_change, s.precision_none, s.mean_precision};
+  return {s.accuracy,         s.recall_change,  s.recall_none, s.mean_recall, s.precision_change,
+          s.precision_none,   s.mean_precision, s.f1_change,   s.iou_change,  s.kappa};
 }
 
 std::vector<double> flow_row(const cv::Mat& flow, const datasets::GroundTruthPair& pair) {

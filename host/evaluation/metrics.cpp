@@ -174,6 +174,15 @@ ChangeScores change_scores(const ChangeCounts& c) {
   s.precision_none = ratio(c.true_none, c.true_none + c.false_none);
   s.mean_recall = (s.recall_change + s.recall_none) / 2.0;
   s.mean_precision = (s.precision_change + s.precision_none) / 2.0;
+  s.f1_change = ratio(2 * c.true_change, 2 * c.true_change + c.false_change + c.false_none);
+  s.iou_change = ratio(c.true_change, c.true_change + c.false_change + c.false_none);
+  // Chance agreement: the two classes' predicted and true shares multiplied, summed.
+  const double n = static_cast<double>(total);
+  const double chance = total == 0 ? 0.0
+                                   : (static_cast<double>(c.true_change + c.false_change) * static_cast<double>(c.true_change + c.false_none) +
+                                      static_cast<double>(c.true_none + c.false_none) * static_cast<double>(c.true_none + c.false_change)) /
+                                         (n * n);
+  s.kappa = chance < 1.0 ? (s.accuracy - chance) / (1.0 - chance) : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 

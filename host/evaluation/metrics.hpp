@@ -6,8 +6,9 @@
 //    known pixels; the bad-pixel fractions also near depth discontinuities, the third
 //    region of the Middlebury v2 table (its disc.png), where window matchers fatten;
 //  * flow (Baker et al. 2011): the end-point error |f - f_gt|, its mean;
-//  * change (the paper's TimeLapse measures): pixel accuracy, and per class (change, no
-//    change) recall and precision with their averages.
+//  * change: the paper's TimeLapse measures (pixel accuracy, and per class, change and no
+//    change, recall and precision with their averages), and those change-detection work
+//    reports: the change class's F1 and IoU, and Cohen's kappa.
 // An estimate must be dense where ground truth is known (fill holes first:
 // hole_filling.hpp); a missing value there is std::invalid_argument.
 #include <opencv2/core.hpp>
@@ -63,6 +64,9 @@ struct ChangeScores {
   double accuracy = 0.0;
   double recall_change = 0.0, recall_none = 0.0, mean_recall = 0.0;
   double precision_change = 0.0, precision_none = 0.0, mean_precision = 0.0;
+  double f1_change = 0.0;   // 2 TP / (2 TP + FP + FN)
+  double iou_change = 0.0;  // TP / (TP + FP + FN)
+  double kappa = 0.0;       // (accuracy - chance agreement) / (1 - chance agreement)
 };
 
 // A ratio whose denominator is zero (no pixel of a class, or none predicted) is NaN, and
