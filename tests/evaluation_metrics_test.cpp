@@ -114,6 +114,28 @@ TEST(ChangeMetrics, AccuracyRecallPrecisionPerClass) {
   EXPECT_TRUE(std::isnan(change_scores(ChangeCounts{0, 0, 5, 0}).recall_change));  // no changed pixel
 }
 
+// Otsu's threshold on a two-mode histogram lies between the modes; change-vector analysis
+// marks the pixels whose colour moved far (a bright square on a dark, slightly noisy scene).
+TEST(ChangeBaselines, OtsuSplitsTwoModesAndChangeVectorsFindTheSquare) {
+  std::vector<std::uint64_t> histogram(100, 0);
+  histogram[10] = 50;
+  histogram[12] = 30;
+  histogram[80] = 20;
+  histogram[83] = 10;
+  const int t = otsu_threshold(histogram);
+  EXPECT_GE(t, 12);
+  EXPECT_LT(t, 80);
+  cv::Mat before(20, 30, CV_8UC3), after;
+  cv::randu(before, cv::Scalar::all(40), cv::Scalar::all(48));
+  after = before.clone();
+  after(cv::Rect(5, 4, 8, 6)) += cv::Scalar(150, 160, 170);
+  const cv::Mat changed = change_vector_otsu(before, after);
+  ASSERT_EQ(changed.type(), CV_8UC1);
+  EXPECT_EQ(cv::countNonZero(changed), 8 * 6);
+  EXPECT_EQ(cv::countNonZero(changed(cv::Rect(5, 4, 8, 6))), 8 * 6);
+  EXPECT_THROW(change_vector_otsu(before, cv::Mat(10, 10, CV_8UC3)), std::invalid_argument);
+}
+
 TEST(HoleFilling, KittiDevkitRule) {
   // Interior runs take the smaller bounding disparity, border runs their neighbour.
   const cv::Mat filled = fill_disparity_holes(row({kNaN, 5, kNaN, kNaN, 9, 7, kNaN, 3, kNaN, kNaN}));

@@ -170,6 +170,9 @@ class Evaluation {
     const auto start = Clock::now();
     const cv::Mat absdiff = evaluation::threshold_difference(evaluation::colour_difference(pair.first, pair.second), threshold);
     add_change(pair, "absdiff", absdiff, elapsed_ms(start));
+    const auto cva_start = Clock::now();
+    const cv::Mat cva = evaluation::change_vector_otsu(pair.first, pair.second);
+    add_change(pair, "cva_otsu", cva, elapsed_ms(cva_start));
   }
 
   void add_change(const datasets::GroundTruthPair& pair, const std::string& method, const cv::Mat& predicted, double ms) {
@@ -196,10 +199,11 @@ int run_eval(std::span<char* const> args) {
                         "near depth discontinuities, where the dataset marks them: Middlebury v2 disc.png), mean\n"
                         "absolute error, of the unary winner-take-all ('model'; 'model_lrc' with the pixels that\n"
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
-                        "error of the winner-take-all flow. Change: accuracy, per-class recall and precision of\n"
-                        "P(change) > 0.5, pooled over all pixels. --baselines adds census + SGM, StereoSGBM and\n"
-                        "StereoBM, DIS optical flow, or a thresholded colour difference. Stereo is regularised as\n"
-                        "`stereo` regularises it: 'model_sgm', the learned cost fused with census through SGM\n"
+                        "error of the winner-take-all flow. Change: accuracy, per-class recall and precision,\n"
+                        "the change class's F1 and IoU and Cohen's kappa of P(change) > 0.5, pooled over all\n"
+                        "pixels. --baselines adds census + SGM, StereoSGBM and StereoBM, DIS optical flow, or a\n"
+                        "thresholded colour difference and change-vector analysis with Otsu's threshold.\n"
+                        "Stereo is regularised as `stereo` regularises it: 'model_sgm', the learned cost fused with census through SGM\n"
                         "(--no-sgm leaves it out), and 'model_crf' (with planarity also 'model_crf_flat', the CRF\n"
                         "without planes; --no-crf leaves it out); --crf-lrc adds the CRF's left-right check\n"
                         "('model_crf_lrc', unconfirmed pixels as holes). Flow --crf adds the regularised flow\n"

@@ -12,6 +12,7 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <vector>
 
 namespace matchboost::evaluation {
 
@@ -89,6 +90,46 @@ cv::Mat colour_difference(const cv::Mat& first, const cv::Mat& second) {
       difference.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(sum);
     }
   return difference;
+}
+
+int otsu_threshold(std::span<const std::uint64_t> histogram) {
+  double total = 0.0, weighted = 0.0;
+  for (std::size_t level = 0; level < histogram.size(); ++level) {
+    total += static_cast<double>(histogram[level]);
+    weighted += static_cast<double>(level) * static_cast<double>(histogram[level]);
+  }
+  int best = 0;
+  double best_variance = -1.0, below = 0.0, below_weighted = 0.0;
+  for (std::size_t t = 0; t + 1 < histogram.size(); ++t) {  // levels <= t below, > t above
+    below += static_cast<double>(histogram[t]);
+    below_weighted += static_cast<double>(t) * static_cast<double>(histogram[t]);
+    const double above = total - below;
+    if (below == 0.0 || above == 0.0) continue;
+    const double mean_gap = below_weighted / below - (weighted - below_weighted) / above;
+    const double variance = below * above * mean_gap * mean_gap;  // between-class, times total^2
+    if (variance > best_variance) {
+      best_variance = variance;
+      best = static_cast<int>(t);
+    }
+  }
+  return best;
+}
+
+cv::Mat change_vector_otsu(const cv::Mat& first, const cv::Mat& second) {
+  require_pair(first, second, "change_vector_otsu");
+  cv::Mat length(first.size(), CV_16UC1);
+  std::vector<std::uint64_t> histogram(443, 0);  // lengths 0 .. round(255 sqrt 3) = 442
+  for (int y = 0; y < first.rows; ++y)
+    for (int x = 0; x < first.cols; ++x) {
+      const cv::Vec3b a = first.at<cv::Vec3b>(y, x), b = second.at<cv::Vec3b>(y, x);
+      int squares = 0;
+      for (int c = 0; c < 3; ++c) squares += (int{a[c]} - int{b[c]}) * (int{a[c]} - int{b[c]});
+      const auto level = static_cast<std::uint16_t>(std::lround(std::sqrt(static_cast<double>(squares))));
+      length.at<std::uint16_t>(y, x) = level;
+      ++histogram[level];
+    }
+  cv::Mat out = length > otsu_threshold(histogram);
+  return out;
 }
 
 cv::Mat threshold_difference(const cv::Mat& difference, int threshold) {

@@ -11,11 +11,14 @@
 //  * flow: OpenCV's DIS optical flow (Kroeger et al. 2016), preset MEDIUM, on grey frames;
 //  * change: the absolute colour difference |B1-B2| + |G1-G2| + |R1-R2| (0..765),
 //    thresholded; the threshold is the one that maximises the mean per-class recall on
-//    training pairs (AbsDiffThreshold).
+//    training pairs (AbsDiffThreshold). And, unsupervised, change-vector analysis
+//    (Malila 1980; Bovolo & Bruzzone, IEEE TGRS 2007): the length of each pixel's colour
+//    difference vector, thresholded per pair by Otsu's method (IEEE SMC 1979).
 #include <opencv2/core.hpp>
 
 #include <array>
 #include <cstdint>
+#include <span>
 
 namespace matchboost::evaluation {
 
@@ -33,6 +36,13 @@ cv::Mat dis_flow(const cv::Mat& first, const cv::Mat& second);
 cv::Mat colour_difference(const cv::Mat& first, const cv::Mat& second);
 // 255 where difference > threshold, else 0 (CV_8UC1).
 cv::Mat threshold_difference(const cv::Mat& difference, int threshold);
+
+// Change-vector analysis: 255 where the rounded Euclidean length of the B, G, R difference
+// exceeds the Otsu threshold of its histogram over the pair (the level that maximises
+// the between-class variance; ties: the smallest), else 0 (CV_8UC1).
+cv::Mat change_vector_otsu(const cv::Mat& first, const cv::Mat& second);
+// Otsu's threshold of a histogram: predict the upper class where level > t.
+int otsu_threshold(std::span<const std::uint64_t> histogram);
 
 // Histograms of the colour difference per class over training pairs, and the threshold
 // t (predict change where difference > t) of the largest mean of the two recalls
