@@ -93,6 +93,10 @@ TEST_F(EvalCommand, FlowAndChangeWithBaselines) {
   const std::string change = contents(file("change.jsonl"));
   // A white square on texture: the trained colour-difference threshold separates it exactly.
   EXPECT_DOUBLE_EQ(json_value(change, "eval_p", "absdiff", "mean_recall"), 1.0);
+  EXPECT_DOUBLE_EQ(json_value(change, "eval_p", "absdiff", "f1_change"), 1.0);
+  EXPECT_DOUBLE_EQ(json_value(change, "eval_p", "absdiff", "kappa"), 1.0);
+  // Change-vector analysis needs no training: the frames differ only in the square.
+  EXPECT_DOUBLE_EQ(json_value(change, "eval_p", "cva_otsu", "iou_change"), 1.0);
   EXPECT_NE(change.find("\"summary\":\"pooled\",\"method\":\"model\""), std::string::npos) << change;
 }
 

@@ -203,7 +203,7 @@ TEST_F(CliOptions, EvalInEveryMode) {
       {"change", "", "eval_p", 0, {"model"}},
       {"change", " --path reference", "eval_p", 0, {"model"}},
       {"change", " --device lavapipe", "eval_p", 0, {"model"}},
-      {"change", " --baselines --scale 0.75" + train, "eval_p", 0, {"model", "absdiff"}},
+      {"change", " --baselines --scale 0.75" + train, "eval_p", 0, {"model", "absdiff", "cva_otsu"}},
       {"change", " --crf", "eval_p", 2, {}, "--crf is for --mode stereo or flow"},
   };
   for (const EvalCase& c : cases) {
