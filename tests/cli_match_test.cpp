@@ -193,7 +193,22 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
             0)
       << log;
   EXPECT_FALSE(fs::exists(file("change/cost.npy")));
-  EXPECT_EQ(io::read_image_unchanged(file("change/change.png")).size(), cv::Size(kWidth, kHeight));
+  const cv::Mat probability = io::read_image_unchanged(file("change/change.png"));
+  EXPECT_EQ(probability.size(), cv::Size(kWidth, kHeight));
+  // The mask is the probability's operating point: 255 exactly where it is above one half.
+  const cv::Mat mask = io::read_image_unchanged(file("change/change_mask.png"));
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  ASSERT_EQ(mask.size(), probability.size());
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const int p = probability.at<unsigned char>(y, x), m = mask.at<unsigned char>(y, x);
+      EXPECT_TRUE(m == 0 || m == 255);
+      if (p >= 129) {
+        EXPECT_EQ(m, 255) << x << "," << y;
+      } else if (p <= 127) {
+        EXPECT_EQ(m, 0) << x << "," << y;
+      }
+    }
 }
 
 TEST_F(MatchCommand, StereoCrfIsOnByDefaultAndOffWithNoCrf) {

@@ -37,7 +37,7 @@ const std::set<std::string> kStereoCrf = {"disparity_crf.pfm", "confidence.png",
 const std::set<std::string> kStereoSgm = {"disparity_sgm.pfm", "preview_sgm.png"};
 const std::set<std::string> kFlow = {"cost.npy", "cost.json", "flow.flo", "valid.png", "preview.png"};
 const std::set<std::string> kFlowCrf = {"flow_crf.flo", "preview_crf.png"};
-const std::set<std::string> kChange = {"cost.npy", "cost.json", "change.png", "preview.png"};
+const std::set<std::string> kChange = {"cost.npy", "cost.json", "change.png", "change_mask.png", "preview.png"};
 
 std::set<std::string> operator+(std::set<std::string> a, const std::set<std::string>& b) {
   a.insert(b.begin(), b.end());

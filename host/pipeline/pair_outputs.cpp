@@ -87,6 +87,8 @@ void write_change(const std::string& out, const MatchResult& r) {
   cv::Mat change;
   r.change.convertTo(change, CV_8UC1, 255.0);
   io::write_png(out + "/change.png", change);
+  // The operating point eval scores: more likely changed than not.
+  io::write_png(out + "/change_mask.png", cv::Mat(r.change > 0.5f));
   cv::Mat colour;
   cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);
   io::write_png(out + "/preview.png", colour);
@@ -113,7 +115,7 @@ std::vector<std::string> pair_output_files(Task task, const OutputFiles& setting
       files.insert(files.end(), {"flow.flo", "valid.png", "preview.png"});
       if (crf) files.insert(files.end(), {"flow_crf.flo", "preview_crf.png"});
       break;
-    case Task::change: files.insert(files.end(), {"change.png", "preview.png"}); break;
+    case Task::change: files.insert(files.end(), {"change.png", "change_mask.png", "preview.png"}); break;
   }
   return files;
 }
