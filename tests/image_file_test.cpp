@@ -57,6 +57,16 @@ TEST_F(ImageFile, PngRoundTripsEveryDepthAndChannelCountAndOpenCvAgrees) {
     }
 }
 
+// Grey with alpha (written as PNG's grey + alpha type) reads as BGRA, as OpenCV reads it.
+TEST_F(ImageFile, PngOfGreyWithAlphaReadsAsBgraAsOpenCvReadsIt) {
+  for (const int depth : {CV_8U, CV_16U}) {
+    write_png(file("ga.png"), noise(7, 9, CV_MAKETYPE(depth, 2), 11));
+    const cv::Mat ours = read_image_unchanged(file("ga.png"));
+    EXPECT_EQ(ours.channels(), 4);
+    expect_same_pixels(ours, cv::imread(file("ga.png"), cv::IMREAD_UNCHANGED), "grey + alpha");
+  }
+}
+
 TEST_F(ImageFile, PngOfOneBitGreyReadsAsOpenCvReadsIt) {
   const cv::Mat grey = noise(9, 21, CV_8UC1, 3) > 128;
   ASSERT_TRUE(cv::imwrite(file("bilevel.png"), grey, {cv::IMWRITE_PNG_BILEVEL, 1}));

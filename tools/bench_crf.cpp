@@ -37,7 +37,7 @@ std::vector<float> absolute_difference_volume(const cv::Mat& first, const cv::Ma
 }
 
 // The device check (tests/device_crf_test.cpp justifies the bounds): marginals within
-// float rounding (kPixelBound) everywhere without planarity, the argmax the same but at
+// float rounding (kMarginalPixelBound) everywhere without planarity, the argmax the same but at
 // near-ties. With planarity the device's marginals are compared with a reference run in
 // lockstep, fed the planes the device run fitted: two independent runs fit their planes
 // on argmax labels that differ at near-ties, and RANSAC spreads each such difference to
@@ -48,7 +48,6 @@ std::vector<float> absolute_difference_volume(const cv::Mat& first, const cv::Ma
 // 168 750 beyond the bound after 5 and after 8 iterations, at most 5e-5 and 9e-5): the
 // bound holds but on kPlanarFraction of the pixels, and each argmax difference is a
 // near-tie or one of them.
-constexpr float kTieGap = kMarginalTieGap, kPixelBound = kMarginalPixelBound;
 constexpr double kPlanarFraction = 0.01;
 
 CrfParams timed_params(const CrfBenchOptions& options, bool planarity) {
@@ -85,7 +84,7 @@ std::vector<BenchRow> bench_flow_crf(const vk::Context& context, const cv::Mat& 
   const MeanFieldResult device = regularise_flow(cost, first, candidates, valid, params, &context).mean_field;
   const auto labels = static_cast<int>(candidates.size());
   const std::string variant = std::to_string(labels) + " labels flow grid";
-  const MarginalAgreement agreement = compare_marginals(reference.q, device.q, labels, kTieGap, kPixelBound);
+  const MarginalAgreement agreement = compare_marginals(reference.q, device.q, labels, kMarginalTieGap, kMarginalPixelBound);
   if (!agreement.acceptable(0.0))
     throw std::runtime_error("crf (" + variant + "): the Vulkan marginals differ from the reference: " + agreement.describe());
   const long long pixels = static_cast<long long>(first.cols) * first.rows;
@@ -119,7 +118,7 @@ std::vector<BenchRow> bench_crf(const vk::Context& context, const cv::Mat& left,
     if (planarity)
       lockstep = mean_field(image, unary, options.labels, params, MessagePassing::lattice, device_planes.replay());
     const MeanFieldResult& expected = planarity ? lockstep : reference;
-    const MarginalAgreement agreement = compare_marginals(expected.q, device.q, options.labels, kTieGap, kPixelBound);
+    const MarginalAgreement agreement = compare_marginals(expected.q, device.q, options.labels, kMarginalTieGap, kMarginalPixelBound);
     if (!agreement.acceptable(planarity ? kPlanarFraction : 0.0))
       throw std::runtime_error("crf (" + variant + "): the Vulkan marginals differ from the reference: " + agreement.describe());
     const std::string device_extra = agreement.json() + ",\"cpu_plane_fit_ms\":" + std::to_string(median(stats.planes_ms)) +

@@ -82,16 +82,15 @@ cv::Mat decode_png(std::string_view bytes, const std::string& name) {
     const int stored_depth = png_get_bit_depth(session.png, session.info);
     if (colour_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(session.png);
     if (colour_type == PNG_COLOR_TYPE_GRAY && stored_depth < 8) png_set_expand_gray_1_2_4_to_8(session.png);
-    if (png_get_valid(session.png, session.info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(session.png);
+    const bool transparency = png_get_valid(session.png, session.info, PNG_INFO_tRNS) != 0;
+    if (transparency) png_set_tRNS_to_alpha(session.png);
+    // Grey with alpha becomes BGRA, as OpenCV reads it: no two-channel images downstream.
+    if (colour_type == PNG_COLOR_TYPE_GRAY_ALPHA || (colour_type == PNG_COLOR_TYPE_GRAY && transparency))
+      png_set_gray_to_rgb(session.png);
     if (stored_depth == 16) png_set_swap(session.png);
     png_set_bgr(session.png);
     png_set_interlace_handling(session.png);
     png_read_update_info(session.png, session.info);
-    // Grey with alpha becomes BGRA, as OpenCV reads it: no two-channel images downstream.
-    if (png_get_channels(session.png, session.info) == 2) {
-      png_set_gray_to_rgb(session.png);
-      png_read_update_info(session.png, session.info);
-    }
     width = png_get_image_width(session.png, session.info);
     height = png_get_image_height(session.png, session.info);
     channels = png_get_channels(session.png, session.info);

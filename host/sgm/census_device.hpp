@@ -9,7 +9,6 @@
 #include "kernels_ref/census.hpp"
 
 #include <cstdint>
-#include <memory>
 #include <span>
 #include <vector>
 
@@ -31,8 +30,6 @@ class CensusDeviceKernel {
   const vk::Context& context_;
   std::uint64_t binding_limit_;
   vk::ComputePipeline transform_, cost_;
-  std::unique_ptr<vk::CommandStream> stream_;
-  std::uint32_t stream_capacity_ = 0;
 };
 
 }  // namespace matchboost

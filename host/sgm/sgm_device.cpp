@@ -21,9 +21,6 @@ struct PathPush {
   std::uint32_t cost_base, sum_base, continues;
 };
 
-constexpr std::uint64_t round_up(std::uint64_t value, std::uint64_t multiple) {
-  return (value + multiple - 1) / multiple * multiple;
-}
 
 // A band's binding: from `start` (bytes into the volume) rounded down to the offset
 // alignment, `bytes` long, rounded up to whole uints; `base` the start within it.
@@ -34,7 +31,7 @@ BandBinding band_binding(std::uint64_t start, std::uint64_t length, std::uint64_
   BandBinding b;
   b.offset = start / alignment * alignment;
   b.base_bytes = start - b.offset;
-  b.bytes = round_up(b.base_bytes + length, 4);
+  b.bytes = vk::round_up(b.base_bytes + length, 4);
   return b;
 }
 
@@ -84,23 +81,20 @@ std::vector<std::uint16_t> SgmDeviceKernel::aggregate(std::span<const std::uint8
                              " loop iterations per invocation, above " + info.name + "'s limit of " +
                              std::to_string(info.max_shader_loop_iterations));
 
-  const std::uint64_t cost_bytes = round_up(cost.size(), 4), sum_bytes = round_up(cost.size() * 2, 4);
-  const std::uint64_t grey_bytes = round_up(grey.size(), 4);
-  const std::uint64_t carry_slot = round_up(W * D * 4, alignment);
+  const std::uint64_t cost_bytes = vk::round_up(cost.size(), 4), sum_bytes = vk::round_up(cost.size() * 2, 4);
+  const std::uint64_t grey_bytes = vk::round_up(grey.size(), 4);
+  const std::uint64_t carry_slot = vk::round_up(W * D * 4, alignment);
   vk::Buffer device_cost(context_, cost_bytes + alignment, vk::MemoryUse::device);
   vk::Buffer device_sum(context_, sum_bytes + alignment, vk::MemoryUse::device);
   vk::Buffer device_grey(context_, grey_bytes, vk::MemoryUse::device);
   vk::Buffer carry(context_, 2 * carry_slot, vk::MemoryUse::device);
 
   const auto dispatches = static_cast<std::uint32_t>(kSgmPaths * bands + 4);
-  if (!stream_ || stream_capacity_ < dispatches) {
-    stream_ = std::make_unique<vk::CommandStream>(context_, dispatches);
-    stream_capacity_ = dispatches;
-  }
+  vk::CommandStream stream(context_, dispatches);
   SgmRunStats local;
   local.bands = bands;
   const auto add_times = [&] {
-    for (const vk::KernelTime& t : stream_->times()) (t.label == "sgm_paths" ? local.kernel_ms : local.transfer_ms) += t.ms;
+    for (const vk::KernelTime& t : stream.times()) (t.label == "sgm_paths" ? local.kernel_ms : local.transfer_ms) += t.ms;
   };
   {
     vk::Buffer upload(context_, cost_bytes + grey_bytes, vk::MemoryUse::upload);
@@ -110,11 +104,11 @@ std::vector<std::uint16_t> SgmDeviceKernel::aggregate(std::span<const std::uint8
     std::memcpy(staged + cost_bytes, grey.data(), grey.size());
     upload.flush(0, cost_bytes + grey_bytes);
 
-    stream_->begin();
-    stream_->copy(upload, 0, device_cost, 0, cost_bytes, "upload");
-    stream_->copy(upload, cost_bytes, device_grey, 0, grey_bytes, "upload");
-    stream_->fill_zero(device_sum, 0, device_sum.size());
-    stream_->barrier();
+    stream.begin();
+    stream.copy(upload, 0, device_cost, 0, cost_bytes, "upload");
+    stream.copy(upload, cost_bytes, device_grey, 0, grey_bytes, "upload");
+    stream.fill_zero(device_sum, 0, device_sum.size());
+    stream.barrier();
     const vk::ComputePipeline& passes = pipeline(per_lane);
     for (const SgmDirection r : kSgmDirections) {
       for (int i = 0; i < bands; ++i) {
@@ -135,21 +129,21 @@ std::vector<std::uint16_t> SgmDeviceKernel::aggregate(std::span<const std::uint8
                                                        {&carry, carry_in, carry_slot},
                                                        {&carry, carry_out, carry_slot}}};
         const int lines = r.dy == 0 ? static_cast<int>(rows) : width + (r.dx != 0 ? static_cast<int>(rows) - 1 : 0);
-        stream_->dispatch(passes, bindings, &push, sizeof push, {static_cast<std::uint32_t>(lines), 1, 1}, "sgm_paths");
-        stream_->barrier();
+        stream.dispatch(passes, bindings, &push, sizeof push, {static_cast<std::uint32_t>(lines), 1, 1}, "sgm_paths");
+        stream.barrier();
       }
     }
-    stream_->submit_and_wait();
+    stream.submit_and_wait();
     add_times();
   }
 
   std::vector<std::uint16_t> sum(cost.size());
   {
     vk::Buffer download(context_, sum_bytes, vk::MemoryUse::download);
-    stream_->begin();
-    stream_->copy(device_sum, 0, download, 0, sum_bytes, "download");
-    stream_->barrier();
-    stream_->submit_and_wait();
+    stream.begin();
+    stream.copy(device_sum, 0, download, 0, sum_bytes, "download");
+    stream.barrier();
+    stream.submit_and_wait();
     add_times();
     download.invalidate(0, sum_bytes);
     std::memcpy(sum.data(), download.mapped(), sum.size() * sizeof(std::uint16_t));

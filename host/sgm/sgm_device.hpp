@@ -12,7 +12,6 @@
 
 #include <cstdint>
 #include <map>
-#include <memory>
 #include <span>
 #include <vector>
 
@@ -48,8 +47,6 @@ class SgmDeviceKernel {
   std::uint64_t binding_limit_;
   std::uint32_t lanes_;
   std::map<std::uint32_t, vk::ComputePipeline> pipelines_;  // one per disparities-per-lane
-  std::unique_ptr<vk::CommandStream> stream_;
-  std::uint32_t stream_capacity_ = 0;
 };
 
 }  // namespace matchboost

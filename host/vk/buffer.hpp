@@ -6,6 +6,7 @@
 #include "host/vk/handle.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <utility>
 
 namespace matchboost::vk {
@@ -44,6 +45,11 @@ class Buffer {
   UniqueMemory memory_;
   void* mapped_ = nullptr;
 };
+
+// `value` rounded up to a multiple of `multiple` (binding sizes and offsets).
+constexpr std::uint64_t round_up(std::uint64_t value, std::uint64_t multiple) {
+  return (value + multiple - 1) / multiple * multiple;
+}
 
 // A byte range of a buffer, as bound to one storage-buffer binding.
 struct BufferRange {
