@@ -106,7 +106,8 @@ file(GLOB MATCHBOOST_CPU_STAGES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/host/training/*.cpp
   ${CMAKE_SOURCE_DIR}/host/crf/*.cpp
   ${CMAKE_SOURCE_DIR}/host/batch/*.cpp
-  ${CMAKE_SOURCE_DIR}/host/sgm/*.cpp)
+  ${CMAKE_SOURCE_DIR}/host/sgm/*.cpp
+  ${CMAKE_SOURCE_DIR}/host/flow/*.cpp)
 target_sources(matchboost_core PRIVATE ${MATCHBOOST_CPU_STAGES})
 target_include_directories(matchboost_core PUBLIC
   ${CMAKE_SOURCE_DIR}

@@ -246,7 +246,9 @@ TEST_F(BatchCommand, TwoDeviceWorkersWriteWhatOneWrites) {
   const std::string json_log = read_text(file("two/batch-logs/shard-0-of-1.jsonl"));
   EXPECT_NE(json_log.find("\"worker\":1"), std::string::npos) << json_log;
   EXPECT_TRUE(output_files(file("one")) == output_files(file("two")));
-  EXPECT_EQ(output_files(file("two")).size(), 3u * 6u);  // five outputs and done.json per pair
+  // The volume, its sidecar, the coarse flow's three files, the refined flow's three and
+  // done.json per pair.
+  EXPECT_EQ(output_files(file("two")).size(), 3u * 9u);
 }
 
 // --dataset: the pairs of a Middlebury-2006-style folder (ThirdSize/<scene>/view1.png,
@@ -321,10 +323,10 @@ TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {
             0)
       << log;
   std::map<std::string, std::string> batch_pair = output_files(file("batch/pair0"));
-  EXPECT_NE(read_text(file("batch/pair0/done.json")).find("flow_crf.flo"), std::string::npos);
+  EXPECT_NE(read_text(file("batch/pair0/done.json")).find("flow_crf_coarse.flo"), std::string::npos);
   batch_pair.erase("done.json");
-  EXPECT_EQ(batch_pair.size(), 7u);  // the five flow outputs and the CRF's two
-  EXPECT_TRUE(batch_pair.count("flow_crf.flo") == 1 && batch_pair.count("preview_crf.png") == 1);
+  EXPECT_EQ(batch_pair.size(), 10u);  // the eight refined flow outputs and the CRF's two
+  EXPECT_TRUE(batch_pair.count("flow_crf_coarse.flo") == 1 && batch_pair.count("preview_crf_coarse.png") == 1);
   // The sidecar names the images by the manifest's paths, which are the same files.
   batch_pair.erase("cost.json");
   std::map<std::string, std::string> single = output_files(file("single"));

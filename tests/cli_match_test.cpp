@@ -2,6 +2,7 @@
 // seeded random model, run as a user runs them, and their outputs read back.
 
 #include "host/io/flo.hpp"
+#include "host/datasets/scaling.hpp"
 #include "host/io/kitti_png.hpp"
 #include "host/io/npy.hpp"
 #include "host/io/pfm.hpp"
@@ -150,10 +151,33 @@ TEST_F(MatchCommand, APathThatContradictsItsDeviceIsAUsageError) {
   EXPECT_FALSE(fs::exists(file("bad/cost.npy")));
 }
 
+// By default flow is refined to the frames' size: at --scale 0.5 the learned flow is at
+// half size (flow_coarse.flo), the refined one at full size in .flo and KITTI's PNG.
+TEST_F(MatchCommand, FlowIsRefinedToTheFramesSize) {
+  std::string log;
+  ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
+                    file("refined") + " --flow-range 2 --scale 0.5 --no-volume",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("refined to " + std::to_string(kWidth) + "x" + std::to_string(kHeight)), std::string::npos) << log;
+  const cv::Mat coarse = io::read_flo(file("refined/flow_coarse.flo"));
+  EXPECT_EQ(coarse.size(), datasets::scaled_size(cv::Size(kWidth, kHeight), 0.5));
+  EXPECT_EQ(io::read_image_unchanged(file("refined/valid_coarse.png")).size(), coarse.size());
+  const cv::Mat flow = io::read_flo(file("refined/flow.flo"));
+  ASSERT_EQ(flow.size(), cv::Size(kWidth, kHeight));
+  // KITTI's PNG holds the same flow to its 1/64 px steps (and float rounding near 2^15).
+  const cv::Mat kitti = io::read_kitti_flow(file("refined/flow.png"));
+  ASSERT_EQ(kitti.size(), flow.size());
+  EXPECT_LE(cv::norm(kitti, flow, cv::NORM_INF), 0.5 / 64 + 1e-4);
+  EXPECT_EQ(io::read_image_unchanged(file("refined/preview.png")).size(), flow.size());
+  EXPECT_FALSE(fs::exists(file("refined/valid.png")));
+}
+
 TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   std::string log;
   ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
-                    file("flow") + " --flow-range 2 --volume-dtype float16",
+                    file("flow") + " --flow-range 2 --volume-dtype float16 --no-refine",
                 &log),
             0)
       << log;
@@ -168,7 +192,7 @@ TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   // Regularised over the 5 x 5 candidate vectors: every vector lies within their range
   // (the winner refined by at most half a step, and only between two neighbours).
   ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +
-                    file("flow_crf") + " --flow-range 2 --path cpu --no-volume --crf --crf-iterations 2",
+                    file("flow_crf") + " --flow-range 2 --path cpu --no-volume --crf --crf-iterations 2 --no-refine",
                 &log),
             0)
       << log;

@@ -37,6 +37,10 @@ const std::set<std::string> kStereoCrf = {"disparity_crf.pfm", "confidence.png",
 const std::set<std::string> kStereoSgm = {"disparity_sgm.pfm", "preview_sgm.png"};
 const std::set<std::string> kFlow = {"cost.npy", "cost.json", "flow.flo", "valid.png", "preview.png"};
 const std::set<std::string> kFlowCrf = {"flow_crf.flo", "preview_crf.png"};
+// Flow refined to full size (the default): the learned flow as the coarse one.
+const std::set<std::string> kFlowRefined = {"cost.npy",       "cost.json", "flow_coarse.flo", "valid_coarse.png",
+                                            "preview_coarse.png", "flow.flo", "flow.png",     "preview.png"};
+const std::set<std::string> kFlowRefinedCrf = {"flow_crf_coarse.flo", "preview_crf_coarse.png"};
 const std::set<std::string> kChange = {"cost.npy", "cost.json", "change.png", "change_mask.png", "preview.png"};
 
 std::set<std::string> operator+(std::set<std::string> a, const std::set<std::string>& b) {
@@ -53,7 +57,9 @@ std::set<std::string> without(std::set<std::string> a, const std::string& name) 
 // batch --mode change has them (for the other modes) and refuses --crf.
 std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
   const std::set<std::string> plain = mode == "stereo" ? kStereo : mode == "flow" ? kFlow : kChange;
-  const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf + kStereoSgm : plain;
+  const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf + kStereoSgm
+                                           : mode == "flow"  ? kFlowRefined
+                                                             : plain;
   const std::string range = mode == "stereo" ? " --min-disparity -1 --max-disparity 4"  // beside the base's 0..6
                             : mode == "flow" ? " --flow-range 2 --flow-stride 2"
                                              : "";
@@ -69,7 +75,7 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
       {" --scale 0.75", 0, by_default},
   };
   if (!range.empty()) cases.push_back({range, 0, by_default});
-  if (crf_options) cases.push_back({" --no-crf", 0, mode == "stereo" ? plain + kStereoSgm : plain});
+  if (crf_options) cases.push_back({" --no-crf", 0, mode == "stereo" ? plain + kStereoSgm : by_default});
   if (mode == "stereo") {
     cases.push_back({" --crf-lrc", 0, by_default + std::set<std::string>{"disparity_crf_lrc.pfm"}});
     cases.push_back({" --crf-planarity on --crf-weight 3 --crf-iterations 1", 0, by_default});
@@ -81,12 +87,17 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --sgm --no-sgm", 2, {}, "--sgm and --no-sgm exclude each other"});
   }
   if (mode == "flow") {
-    cases.push_back({" --crf --crf-iterations 1", 0, plain + kFlowCrf});
+    cases.push_back({" --crf --crf-iterations 1", 0, kFlowRefined + kFlowRefinedCrf});
+    cases.push_back({" --no-refine", 0, plain});
+    cases.push_back({" --no-refine --crf --crf-iterations 1", 0, plain + kFlowCrf});
+    cases.push_back({" --refine --scale 0.5", 0, kFlowRefined});
+    cases.push_back({" --refine --no-refine", 2, {}, "--refine and --no-refine exclude each other"});
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
   }
   if (mode == "change" && crf_options) cases.push_back({" --crf", 2, {}, "--crf is for --mode stereo or flow"});
   if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
+  if (mode == "change" && crf_options) cases.push_back({" --refine", 2, {}, "--refine is for --mode flow"});
   return cases;
 }
 
@@ -193,11 +204,13 @@ TEST_F(CliOptions, EvalInEveryMode) {
       {"stereo", " --path cpu --device 0", "bull", 2, {}, "the cpu path runs on the CPU"},
       {"stereo", " --no-crf --sgm-p1 20 --sgm-p2 200 --sgm-fusion 0.5", "bull", 0, {"model", "model_lrc", "model_sgm"}},
       {"stereo", " --sgm-fusion 2", "bull", 2, {}, "--sgm-fusion must lie in [0, 1]"},
-      {"flow", "", "Shift", 0, {"model"}},
-      {"flow", " --path reference --flow-range 2", "Shift", 0, {"model"}},
-      {"flow", " --device lavapipe --flow-range 2", "Shift", 0, {"model"}},
-      {"flow", " --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf"}},
-      {"flow", " --baselines --scale 0.75 --flow-range 2", "Shift", 0, {"model", "dis"}},
+      {"flow", "", "Shift", 0, {"model", "model_refined"}},
+      {"flow", " --path reference --flow-range 2", "Shift", 0, {"model", "model_refined"}},
+      {"flow", " --device lavapipe --flow-range 2", "Shift", 0, {"model", "model_refined"}},
+      {"flow", " --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf", "model_refined"}},
+      {"flow", " --no-refine --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf"}},
+      {"flow", " --baselines --scale 0.75 --flow-range 2", "Shift", 0, {"model", "model_refined", "dis", "farneback"}},
+      {"flow", " --baselines --dis-preset fast --no-refine", "Shift", 0, {"model", "dis_fast", "farneback"}},
       {"flow", " --crf --crf-lrc", "Shift", 2, {}, "--crf-lrc is a stereo check"},
       {"flow", " --sgm", "Shift", 2, {}, "--sgm is for --mode stereo"},
       {"change", "", "eval_p", 0, {"model"}},

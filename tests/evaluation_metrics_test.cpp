@@ -85,6 +85,18 @@ TEST(FlowMetrics, EndPointErrorMeanOverKnownPixels) {
   EXPECT_TRUE(std::isnan(end_point_error(estimate, truth).at<float>(0, 2)));
 }
 
+// KITTI's Fl: an outlier is off by more than 3 px and more than 5 % of the true length.
+TEST(FlowMetrics, OutliersAreOffByThreePixelsAndFivePercent) {
+  // truth lengths 10, 100, 10, 10; errors 4 (outlier), 4 (4 % of 100: not), 2 (not), 3.5 (outlier)
+  const cv::Mat truth = (cv::Mat_<cv::Vec2f>(1, 5) << cv::Vec2f(10, 0), cv::Vec2f(0, 100), cv::Vec2f(6, 8),
+                         cv::Vec2f(-10, 0), cv::Vec2f(kNaN, kNaN));
+  const cv::Mat estimate = (cv::Mat_<cv::Vec2f>(1, 5) << cv::Vec2f(14, 0), cv::Vec2f(0, 104), cv::Vec2f(6, 10),
+                            cv::Vec2f(-10, 3.5f), cv::Vec2f(50, 50));
+  const FlowScores s = score_flow(estimate, truth, {});
+  EXPECT_DOUBLE_EQ(s.fl_all, 50.0);
+  EXPECT_EQ(s.pixels_all, 4u);
+}
+
 TEST(ChangeMetrics, AccuracyRecallPrecisionPerClass) {
   using datasets::kChangeNone, datasets::kChangeYes, datasets::kChangeUnknown;
   // truth:     Y Y Y N N N N N ?   predicted: Y Y N Y N N N N Y

@@ -2,6 +2,7 @@
 // every pair of a dataset folder and scored against its ground truth (docs/usage.md, "Evaluating").
 
 #include "host/crf/flow_crf.hpp"
+#include "host/flow/flow_refinement.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/datasets/dataset.hpp"
 #include "host/datasets/scaling.hpp"
@@ -44,6 +45,7 @@ struct EvalSettings {
   bool baselines = false;
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
   int flow_range = 8, flow_stride = 1;
+  evaluation::DisPreset dis_preset = evaluation::DisPreset::medium;
   // Stereo by default, flow with --crf: also score the regularised result; --crf-lrc its
   // left-right checked copy.
   Regularisation regularisation;
@@ -60,7 +62,7 @@ int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, 
 
 std::vector<ScoreColumn> columns(datasets::Task task) {
   if (task == datasets::Task::stereo) return stereo_score_columns();
-  if (task == datasets::Task::flow) return {{"epe_all", false}, {"epe_noc", false}};
+  if (task == datasets::Task::flow) return {{"epe_all", false}, {"epe_noc", false}, {"fl_all", false}};
   return {{"accuracy", true},         {"recall_change", true},    {"recall_none", true}, {"mean_recall", true},
           {"precision_change", true}, {"precision_none", true}, {"mean_precision", true}, {"f1_change", true},
           {"iou_change", true},       {"kappa", false}};
@@ -73,7 +75,13 @@ std::vector<double> change_row(const evaluation::ChangeScores& s) {
 
 std::vector<double> flow_row(const cv::Mat& flow, const datasets::GroundTruthPair& pair) {
   const evaluation::FlowScores s = evaluation::score_flow(flow, pair.flow, pair.nonoccluded);
-  return {s.epe_all, s.epe_nonoccluded};
+  return {s.epe_all, s.epe_nonoccluded, s.fl_all};
+}
+
+// Flow with the refinement is scored at the frames' full size, whatever the matching
+// scale: the ground truth is read at full size and the learned flow matched at --scale.
+bool scores_at_full_size(const EvalSettings& s) {
+  return s.task == datasets::Task::flow && s.regularisation.refine.has_value();
 }
 
 // The colour-difference threshold of the change baseline, from the training pairs.
@@ -103,7 +111,7 @@ class Evaluation {
     table_.print_header();
     for (std::size_t i = 0; i < entries.size(); ++i) {
       const datasets::PairEntry& entry = entries[i];
-      const datasets::GroundTruthPair pair = datasets::load_pair(entry, s_.task, s_.scale);
+      const datasets::GroundTruthPair pair = datasets::load_pair(entry, s_.task, scores_at_full_size(s_) ? 1.0 : s_.scale);
       std::fprintf(stderr, "eval: [%zu/%zu] %s (%s, %dx%d)\n", i + 1, entries.size(), entry.name.c_str(), entry.layout.c_str(),
                    pair.first.cols, pair.first.rows);
       if (s_.task == datasets::Task::stereo) stereo(entry, pair);
@@ -151,16 +159,33 @@ class Evaluation {
   }
 
   void flow(const datasets::GroundTruthPair& pair) {
-    const MatchResult r = match_pair(matcher_, pair.first, pair.second, flow_spec(s_.flow_range, s_.flow_stride),
-                                     s_.regularisation);
+    // With the refinement the pair is at full size: match it at --scale, score every
+    // flow at full size (the coarse ones upsampled).
+    cv::Mat first = pair.first, second = pair.second;
+    FramesAsRead as_read;
+    if (const cv::Size size = datasets::scaled_size(first.size(), s_.scale);
+        scores_at_full_size(s_) && size != first.size()) {
+      as_read = {pair.first, pair.second};
+      first = datasets::resize_image(pair.first, size);
+      second = datasets::resize_image(pair.second, size);
+    }
+    const MatchResult r = match_pair(matcher_, first, second, flow_spec(s_.flow_range, s_.flow_stride),
+                                     s_.regularisation, {}, as_read);
+    const auto at_truth = [&](const cv::Mat& flow) { return resize_flow(flow, pair.flow.size()); };
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
-    table_.add(pair.name, "model", flow_row(r.flow, pair), unary_ms);
-    if (r.crf) table_.add(pair.name, "model_crf", flow_row(r.crf->flow, pair), unary_ms + r.crf_ms);
+    table_.add(pair.name, "model", flow_row(at_truth(r.flow), pair), unary_ms);
+    if (r.crf) table_.add(pair.name, "model_crf", flow_row(at_truth(r.crf->flow), pair), unary_ms + r.crf_ms);
+    if (!r.refined_flow.empty())
+      table_.add(pair.name, "model_refined", flow_row(r.refined_flow, pair), unary_ms + r.crf_ms + r.refine_ms);
     if (!s_.baselines) return;
-    const auto start = Clock::now();
-    const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second);
-    const double dis_ms = elapsed_ms(start);
-    table_.add(pair.name, "dis", flow_row(dis, pair), dis_ms);
+    auto start = Clock::now();
+    const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second, s_.dis_preset);
+    const std::string dis_name =
+        s_.dis_preset == evaluation::DisPreset::medium ? "dis" : std::string("dis_") + evaluation::dis_preset_name(s_.dis_preset);
+    table_.add(pair.name, dis_name, flow_row(dis, pair), elapsed_ms(start));
+    start = Clock::now();
+    const cv::Mat farneback = evaluation::farneback_flow(pair.first, pair.second);
+    table_.add(pair.name, "farneback", flow_row(farneback, pair), elapsed_ms(start));
   }
 
   void change(const datasets::GroundTruthPair& pair, int threshold) {
@@ -199,9 +224,11 @@ int run_eval(std::span<char* const> args) {
                         "near depth discontinuities, where the dataset marks them: Middlebury v2 disc.png), mean\n"
                         "absolute error, of the unary winner-take-all ('model'; 'model_lrc' with the pixels that\n"
                         "fail inverse matching as holes); holes filled as the KITTI devkit does. Flow: end-point\n"
-                        "error of the winner-take-all flow. Change: accuracy, per-class recall and precision,\n"
+                        "error over all known and non-occluded pixels and KITTI's Fl (% of pixels off by > 3 px\n"
+                        "and > 5 %) of the winner-take-all flow ('model') and, by default, of it refined to full\n"
+                        "size ('model_refined'), all scored at full size (--no-refine: at the --scale size). Change: accuracy, per-class recall and precision,\n"
                         "the change class's F1 and IoU and Cohen's kappa of P(change) > 0.5, pooled over all\n"
-                        "pixels. --baselines adds census + SGM, StereoSGBM and StereoBM, DIS optical flow, or a\n"
+                        "pixels. --baselines adds census + SGM, StereoSGBM and StereoBM, DIS and Farnebäck flow, or a\n"
                         "thresholded colour difference and change-vector analysis with Otsu's threshold.\n"
                         "Stereo is regularised as `stereo` regularises it: 'model_sgm', the learned cost fused with census through SGM\n"
                         "(--no-sgm leaves it out), and 'model_crf' (with planarity also 'model_crf_flat', the CRF\n"
@@ -211,7 +238,10 @@ int run_eval(std::span<char* const> args) {
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
-  parser.option("scale", "F", "1", "resize images and ground truth by F (disparities and flow times F)");
+  parser.option("scale", "F", "1",
+                "resize images and ground truth by F (disparities and flow times F); flow with the refinement:\n"
+                "the matching scale, scored at full size");
+  parser.option("dis-preset", "ultrafast|fast|medium", "medium", "flow --baselines: DIS's preset");
   parser.flag("baselines", "also run and score the OpenCV baselines on the same pairs");
   parser.option("baseline-train", "DIR", "", "change --baselines: training pairs the colour-difference threshold is chosen on");
   add_path_options(parser);
@@ -232,6 +262,7 @@ int run_eval(std::span<char* const> args) {
   s.baselines = parser.is_set("baselines");
   s.flow_range = parser.get_int("flow-range");
   s.flow_stride = parser.get_int("flow-stride");
+  s.dis_preset = static_cast<evaluation::DisPreset>(parser.get_choice("dis-preset", {"ultrafast", "fast", "medium"}));
   if (s.data.empty()) throw cli::UsageError("eval: --data DIR is required");
   if (parser.get("model").empty()) throw cli::UsageError("eval: --model FILE is required");
   if (s.scale <= 0.0) throw cli::UsageError("eval: --scale must be positive");

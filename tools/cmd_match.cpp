@@ -84,11 +84,15 @@ int run_stereo(std::span<char* const> args) {
 int run_flow(std::span<char* const> args) {
   cli::ArgParser parser("flow",
                         "Optical flow: the cost of every pixel x of the first frame against x + (fx, fy) of the\n"
-                        "second, for fx, fy in [-range, range] in steps of the stride, then the winner-take-all\n"
-                        "flow. Writes cost.npy (H, W, Dy, Dx), cost.json, flow.flo (Middlebury), valid.png (255\n"
-                        "where the second frame's best match agrees within one step) and preview.png; with --crf,\n"
-                        "regularised over the candidate vectors (no unary where valid.png is 0), also flow_crf.flo\n"
-                        "and preview_crf.png.");
+                        "second, for fx, fy in [-range, range] in steps of the stride at the --scale size (the\n"
+                        "shipped flow model: --scale 0.25 --flow-range 12), then the winner-take-all flow, with\n"
+                        "--crf regularised over the candidate vectors, then refined to the frames' full size\n"
+                        "(variational refinement, coarse to fine). Writes cost.npy (H, W, Dy, Dx), cost.json,\n"
+                        "flow.flo (Middlebury), flow.png (KITTI) and preview.png at full size, and the learned\n"
+                        "flow at the --scale size: flow_coarse.flo, valid_coarse.png (255 where the second\n"
+                        "frame's best match agrees within one step), preview_coarse.png (with --crf also\n"
+                        "flow_crf_coarse.flo, preview_crf_coarse.png). --no-refine: only the learned flow, as\n"
+                        "flow.flo, valid.png, preview.png (flow_crf.flo, preview_crf.png).");
   add_pair_options(parser);
   add_flow_range_options(parser);
   add_regularisation_options(parser, Task::flow);

@@ -132,7 +132,9 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
   const cv::Size full_size = left.size();
+  FramesAsRead as_read;
   if (const cv::Size size = datasets::scaled_size(left.size(), scale); size != left.size()) {
+    as_read = {left, right};
     left = datasets::resize_image(left, size);
     right = datasets::resize_image(right, size);
     std::printf("  scaled to %dx%d\n", size.width, size.height);
@@ -158,9 +160,11 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
   if (terminal) std::printf("\n");
   std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
   clock.restart();
-  MatchResult result = derive_match_result(spec, std::move(cost), left, right, regularisation, matcher.context());
+  MatchResult result =
+      derive_match_result(spec, std::move(cost), left, right, regularisation, matcher.context(), as_read);
   result.timings = timings;
-  clock.lap(regularisation.crf ? "decisions" : "wta");  // winner-take-all, validity and, with --crf, the mean field
+  // Winner-take-all, validity and, where asked for, the mean field, SGM and flow's refinement.
+  clock.lap(regularisation.crf || regularisation.sgm || regularisation.refine ? "decisions" : "wta");
   write_pair_outputs(out_dir, result, files,
                      {left_path, right_path, model_path, model::model_hash(matcher.model()), options.path, path.reason,
                       scale});

@@ -47,6 +47,13 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                 "disparity (off: plain Gaussian compatibility); see docs/models.md for the measured effect");
   parser.flag("crf-lrc", "stereo: also regularise the right view and keep the CRF disparities its CRF confirms\n"
               "within 1 px (left-right check; twice the CRF's time)");
+  if (!stereo) {
+    const std::string which = flow ? "" : "flow: ";
+    parser.flag("refine", which + "refine the learned flow to the frames' full size, coarse to fine by variational\n"
+                "refinement (the default); writes flow.flo, flow.png (KITTI), preview.png at that size and the\n"
+                "learned flow as flow_coarse.flo, valid_coarse.png, preview_coarse.png (flow_crf_coarse.flo ...)");
+    parser.flag("no-refine", which + "the learned flow only, at the matching scale (flow.flo, valid.png, preview.png)");
+  }
   if (flow) return;
   const FusedSgmParams s;
   parser.flag("sgm", std::string("stereo: semi-global matching of the learned cost fused with a census cost (the default") +
@@ -87,6 +94,16 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
   if (left_right_check && !regularisation.crf)
     throw cli::UsageError("--crf-lrc checks the CRF's result: it needs the CRF on");
   regularisation.left_right_check = left_right_check;
+  if (parser.has("refine")) {
+    if (parser.is_set("refine") && parser.is_set("no-refine"))
+      throw cli::UsageError("--refine and --no-refine exclude each other");
+    if (parser.is_set("refine")) {
+      if (task != Task::flow) throw cli::UsageError(parser.command() + ": --refine is for --mode flow");
+      regularisation.refine = FlowRefinementParams{};
+    } else if (parser.is_set("no-refine")) {
+      regularisation.refine.reset();
+    }
+  }
   if (!parser.has("sgm")) return regularisation;
 
   if (parser.is_set("sgm") && parser.is_set("no-sgm")) throw cli::UsageError("--sgm and --no-sgm exclude each other");

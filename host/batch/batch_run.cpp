@@ -35,9 +35,10 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 std::vector<std::string> every_output_name() {
   std::vector<std::string> names;
   for (const Task task : {Task::stereo, Task::flow, Task::change})
-    for (const std::string& name :
-         pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}}))
-      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    for (const std::optional<FlowRefinementParams>& refine : {std::optional<FlowRefinementParams>{}, std::optional{FlowRefinementParams{}}})
+      for (const std::string& name :
+           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine}))
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
 
@@ -48,6 +49,7 @@ struct Job {
   PairReport report;
   std::optional<PreparedPair> prepared;  // empty once skipped or failed
   cv::Mat first, second;                 // the images (the CRF's colour features)
+  FramesAsRead as_read;                  // before --scale, where flow's refinement needs them
 };
 
 // A fixed-capacity hand-over from a worker's preparation thread to the worker.
@@ -175,6 +177,7 @@ class BatchRun {
                                  job.pair->second_path + " is " + std::to_string(second.cols) + "x" +
                                  std::to_string(second.rows));
       if (const cv::Size size = datasets::scaled_size(first.size(), options_.scale); size != first.size()) {
+        if (options_.regularisation.refine) job.as_read = {first, second};
         first = datasets::resize_image(first, size);
         second = datasets::resize_image(second, size);
       }
@@ -212,7 +215,7 @@ class BatchRun {
         // Timed with the writing, as the decisions and the CRF always were.
         const auto start = std::chrono::steady_clock::now();
         const matchboost::MatchResult result = derive_match_result(options_.spec, std::move(cost), job.first, job.second,
-                                                                   options_.regularisation, matcher.context());
+                                                                   options_.regularisation, matcher.context(), job.as_read);
         write(job, result, matcher);  // errors here stop the batch
         r.write_ms = ms_since(start);
       }
@@ -298,6 +301,20 @@ void add_sgm_settings(JsonObject& json, const Regularisation& regularisation) {
                           .str());
 }
 
+// Flow's refinement, only when on, likewise.
+void add_refinement_settings(JsonObject& json, const Regularisation& regularisation) {
+  const std::optional<FlowRefinementParams>& refine = regularisation.refine;
+  if (!refine) return;
+  json.add_raw("refine", JsonObject()
+                             .add_exact("alpha", refine->alpha)
+                             .add_exact("delta", refine->delta)
+                             .add_exact("gamma", refine->gamma)
+                             .add("fixed_point_iterations", refine->fixed_point_iterations)
+                             .add("sor_iterations", refine->sor_iterations)
+                             .add_exact("omega", refine->omega)
+                             .str());
+}
+
 }  // namespace
 
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
@@ -314,6 +331,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add_exact("scale", options.scale)
       .add_raw("crf", crf_settings_json(options.regularisation));
   add_sgm_settings(json, options.regularisation);
+  add_refinement_settings(json, options.regularisation);
   return json.str();
 }
 

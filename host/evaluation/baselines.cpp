@@ -71,11 +71,30 @@ cv::Mat bm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparit
   return from_fixed_point(fixed);
 }
 
-cv::Mat dis_flow(const cv::Mat& first, const cv::Mat& second) {
+const char* dis_preset_name(DisPreset preset) {
+  switch (preset) {
+    case DisPreset::ultrafast: return "ultrafast";
+    case DisPreset::fast: return "fast";
+    case DisPreset::medium: break;
+  }
+  return "medium";
+}
+
+cv::Mat dis_flow(const cv::Mat& first, const cv::Mat& second, DisPreset preset) {
   require_pair(first, second, "dis_flow");
-  const cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+  const int opencv_preset = preset == DisPreset::ultrafast ? cv::DISOpticalFlow::PRESET_ULTRAFAST
+                            : preset == DisPreset::fast    ? cv::DISOpticalFlow::PRESET_FAST
+                                                           : cv::DISOpticalFlow::PRESET_MEDIUM;
+  const cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(opencv_preset);
   cv::Mat flow;
   dis->calc(grey(first), grey(second), flow);
+  return flow;
+}
+
+cv::Mat farneback_flow(const cv::Mat& first, const cv::Mat& second) {
+  require_pair(first, second, "farneback_flow");
+  cv::Mat flow;
+  cv::calcOpticalFlowFarneback(grey(first), grey(second), flow, 0.5, 3, 15, 3, 5, 1.2, 0);
   return flow;
 }
 

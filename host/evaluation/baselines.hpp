@@ -8,7 +8,10 @@
 //    textureThreshold 10, uniqueness 15; both: speckle window 100, speckle range 2 px,
 //    disp12MaxDiff 1). numDisparities is the smallest multiple of 16 above the largest
 //    disparity. Pixels they mark invalid are NaN (fill with hole_filling.hpp to score);
-//  * flow: OpenCV's DIS optical flow (Kroeger et al. 2016), preset MEDIUM, on grey frames;
+//  * flow: OpenCV's DIS optical flow (Kroeger et al. 2016), preset MEDIUM unless asked
+//    otherwise, and Farnebäck's polynomial expansion (SCIA 2003) with the parameters of
+//    OpenCV's sample samples/cpp/fback.cpp (pyramid scale 0.5, 3 levels, window 15,
+//    3 iterations, polynomial neighbourhood 5, σ 1.2), both on grey frames;
 //  * change: the absolute colour difference |B1-B2| + |G1-G2| + |R1-R2| (0..765),
 //    thresholded; the threshold is the one that maximises the mean per-class recall on
 //    training pairs (AbsDiffThreshold). And, unsupervised, change-vector analysis
@@ -29,8 +32,13 @@ int opencv_disparity_count(int max_disparity);
 cv::Mat sgbm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity);
 cv::Mat bm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity);
 
+// DIS's presets (cv::DISOpticalFlow::PRESET_*).
+enum class DisPreset { ultrafast, fast, medium };
+const char* dis_preset_name(DisPreset preset);  // "ultrafast", "fast", "medium"
+
 // first, second: CV_8UC3 BGR of one size. CV_32FC2 (u, v), dense.
-cv::Mat dis_flow(const cv::Mat& first, const cv::Mat& second);
+cv::Mat dis_flow(const cv::Mat& first, const cv::Mat& second, DisPreset preset = DisPreset::medium);
+cv::Mat farneback_flow(const cv::Mat& first, const cv::Mat& second);
 
 // CV_16UC1 L1 colour difference of two CV_8UC3 images of one size.
 cv::Mat colour_difference(const cv::Mat& first, const cv::Mat& second);

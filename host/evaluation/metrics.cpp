@@ -121,18 +121,22 @@ FlowScores score_flow(const cv::Mat& estimate, const cv::Mat& truth, const cv::M
   require_optional_mask(nonoccluded, truth, "the non-occlusion mask");
   FlowScores s;
   double sum_all = 0.0, sum_noc = 0.0;
+  std::size_t outliers = 0;
   for (int y = 0; y < epe.rows; ++y)
     for (int x = 0; x < epe.cols; ++x) {
       const float e = epe.at<float>(y, x);
       if (std::isnan(e)) continue;
       ++s.pixels_all;
       sum_all += e;
+      const cv::Vec2f t = truth.at<cv::Vec2f>(y, x);
+      if (e > kFlowOutlierPixels && e > kFlowOutlierShare * std::hypot(t[0], t[1])) ++outliers;
       if (in_region(nonoccluded, y, x)) {
         ++s.pixels_nonoccluded;
         sum_noc += e;
       }
     }
   s.epe_all = ratio(sum_all, s.pixels_all);
+  s.fl_all = 100.0 * ratio(static_cast<double>(outliers), s.pixels_all);
   s.epe_nonoccluded = nonoccluded.empty() ? kNaN : ratio(sum_noc, s.pixels_nonoccluded);
   return s;
 }

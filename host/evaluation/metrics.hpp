@@ -40,8 +40,13 @@ struct StereoScores {
 // estimate: CV_32FC1 disparities of the truth's size.
 StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth);
 
+// KITTI's flow outlier (Fl): an end-point error above both 3 px and 5 % of the true
+// flow's length.
+inline constexpr double kFlowOutlierPixels = 3.0, kFlowOutlierShare = 0.05;
+
 struct FlowScores {
   double epe_all = 0.0, epe_nonoccluded = 0.0;  // mean end-point error; nonoccluded NaN without a mask
+  double fl_all = 0.0;                          // % of known pixels that are outliers (KITTI's Fl-all)
   std::size_t pixels_all = 0, pixels_nonoccluded = 0;
 };
 

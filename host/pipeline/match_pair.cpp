@@ -51,15 +51,24 @@ void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, con
   r.sgm_ms = ms_since(start);
 }
 
-void derive_flow(MatchResult& r, const cv::Mat& first, const Regularisation& regularisation, const vk::Context* device) {
+void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const Regularisation& regularisation,
+                 const vk::Context* device, const FramesAsRead& as_read) {
   r.flow = flow_winner_take_all(r.cost, r.width, r.height, r.spec.candidates);
   r.valid = flow_inverse_match_valid(r.cost, r.width, r.height, r.spec.candidates);
-  if (!regularisation.crf) return;
+  if (regularisation.crf) {
+    const auto start = std::chrono::steady_clock::now();
+    const FlowCrfResult regularised =
+        regularise_flow(r.cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
+    r.crf = outcome_of(regularised.mean_field, device);
+    r.crf->flow = regularised.flow;
+    r.crf_ms = ms_since(start);
+  }
+  if (!regularisation.refine) return;
   const auto start = std::chrono::steady_clock::now();
-  const FlowCrfResult regularised = regularise_flow(r.cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
-  r.crf = outcome_of(regularised.mean_field, device);
-  r.crf->flow = regularised.flow;
-  r.crf_ms = ms_since(start);
+  const bool resized = !as_read.first.empty();
+  r.refined_flow = refine_flow(r.crf ? r.crf->flow : r.flow, r.valid, resized ? as_read.first : first,
+                               resized ? as_read.second : second, *regularisation.refine);
+  r.refine_ms = ms_since(start);
 }
 
 // "; CRF (vulkan): 5 mean-field iterations in 800 ms (the first 320, then 120 each)".
@@ -83,7 +92,8 @@ double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / 
 }  // namespace
 
 Regularisation default_regularisation(Task task) {
-  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}};
+  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt};
+  if (task == Task::flow) return {std::nullopt, false, std::nullopt, FlowRefinementParams{}};
   return {};
 }
 
@@ -102,6 +112,10 @@ std::string MatchResult::summary() const {
                   sgm_on_device ? "vulkan" : "cpu", sgm_ms, percent_nonzero(sgm_disparity == sgm_disparity));
     line += text;
   }
+  if (!refined_flow.empty()) {
+    std::snprintf(text, sizeof text, "; refined to %dx%d in %.0f ms", refined_flow.cols, refined_flow.rows, refine_ms);
+    line += text;
+  }
   if (!crf) return line;
   line += crf_summary(*crf);
   if (!crf->left_right_checked.empty()) {
@@ -116,14 +130,18 @@ std::string MatchResult::summary() const {
 void check_regularisation(Task task, const Regularisation& regularisation) {
   if (regularisation.crf && task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
   if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
+  if (regularisation.refine && task != Task::flow) throw std::invalid_argument("the refinement is of flow");
   if (regularisation.left_right_check && (!regularisation.crf || task != Task::stereo))
     throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
 }
 
 MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
                                 const cv::Mat& second, const Regularisation& regularisation,
-                                const vk::Context* device) {
+                                const vk::Context* device, const FramesAsRead& as_read) {
   check_regularisation(spec.task, regularisation);
+  if (as_read.first.empty() != as_read.second.empty() || as_read.first.size() != as_read.second.size() ||
+      (!as_read.first.empty() && (as_read.first.cols < first.cols || as_read.first.rows < first.rows)))
+    throw std::invalid_argument("the frames as read must be a pair of one size, at least the matched frames' size");
   MatchResult r;
   r.spec = spec;
   r.width = first.cols;
@@ -136,17 +154,18 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
       derive_stereo(r, first, second, regularisation, device);
       if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm, device);
       break;
-    case Task::flow: derive_flow(r, first, regularisation, device); break;
+    case Task::flow: derive_flow(r, first, second, regularisation, device, as_read); break;
     case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;
   }
   return r;
 }
 
 MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
-                       const Regularisation& regularisation, const BandProgress& progress) {
+                       const Regularisation& regularisation, const BandProgress& progress,
+                       const FramesAsRead& as_read) {
   MatchTimings timings;
   std::vector<float> cost = matcher.cost_volume(first, second, spec.candidates, progress, &timings);
-  MatchResult r = derive_match_result(spec, std::move(cost), first, second, regularisation, matcher.context());
+  MatchResult r = derive_match_result(spec, std::move(cost), first, second, regularisation, matcher.context(), as_read);
   r.timings = timings;
   return r;
 }

@@ -8,6 +8,7 @@
 //                         matcher_options(choose_compute_path({})));
 //   const MatchResult r = match_pair(matcher, left, right, stereo_spec(0, 63), {stereo_crf_defaults()});
 //   // r.cost, r.disparity, r.valid, r.crf.disparity, r.crf.confidence
+#include "host/flow/flow_refinement.hpp"
 #include "host/pipeline/match_spec.hpp"
 #include "host/pipeline/matcher.hpp"
 #include "host/sgm/sgm_stereo.hpp"
@@ -29,6 +30,9 @@ struct Regularisation {
   // confirms within 1 px (twice the CRF's time).
   bool left_right_check = false;
   std::optional<FusedSgmParams> sgm;  // stereo; on the CPU on every path
+  // Flow: the regularised (else winner-take-all) flow refined to the frames' size as read
+  // (host/flow/flow_refinement.hpp).
+  std::optional<FlowRefinementParams> refine;
 };
 
 // What a mode gets when the user says nothing, for every command and the library alike:
@@ -37,7 +41,9 @@ struct Regularisation {
 // the CRF's bad-2 rate and below StereoSGBM's on each); flow none, though its CRF takes a third off the end-point error,
 // because its labels are the whole grid of vectors: (2 range + 1)^2 floats per pixel
 // for the marginals alone (1.9 GB for a Sintel frame at range 16), so it is asked for
-// (flow_crf_defaults); change has no CRF.
+// (flow_crf_defaults), and the refinement to full resolution (FlowRefinementParams'
+// defaults), which is what users of flow want: a flow at the size of their frames;
+// change has no CRF.
 Regularisation default_regularisation(Task task);
 
 // What the CRF gave (its marginals are not kept: pixels x labels floats).
@@ -63,9 +69,11 @@ struct MatchResult {
   cv::Mat change;         // change: CV_32FC1 probability of change, 1 / (1 + exp(2H))
   std::optional<CrfOutcome> crf;
   cv::Mat sgm_disparity;  // stereo with SGM: CV_32FC1, NaN where SGM's left-right check fails
+  cv::Mat refined_flow;   // flow with refinement: CV_32FC2 at the size of the frames as read
   MatchTimings timings;   // features and volume (zero when the volume was given)
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
   double sgm_ms = 0.0;
+  double refine_ms = 0.0;
   bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
 
   // One line: the share passing inverse matching and the CRF's iterations and times.
@@ -73,20 +81,27 @@ struct MatchResult {
 };
 
 // std::invalid_argument for a CRF on change, a left-right check without a CRF or outside
-// stereo, or SGM outside stereo.
+// stereo, SGM outside stereo, or the refinement outside flow.
 void check_regularisation(Task task, const Regularisation& regularisation);
+
+// The pair as read, before it was resized for matching; empty: the matched frames are
+// the frames as read. Flow's refinement ends at their size.
+struct FramesAsRead {
+  cv::Mat first, second;
+};
 
 // Everything derived from `cost`, Matcher::cost_volume's of `first` and `second` for
 // `spec` (the CRF's colour features: `first`, and `second` for the right view). The CRF
 // runs on `device`, or on the CPU reference when it is null. std::invalid_argument where
-// check_regularisation refuses.
+// check_regularisation refuses or `as_read` is not the matched pair's size or larger.
 MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, const cv::Mat& first,
                                 const cv::Mat& second, const Regularisation& regularisation,
-                                const vk::Context* device);
+                                const vk::Context* device, const FramesAsRead& as_read = {});
 
 // The volume on the matcher's path, then derive_match_result (the CRF where the volume
 // was computed).
 MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,
-                       const Regularisation& regularisation, const BandProgress& progress = {});
+                       const Regularisation& regularisation, const BandProgress& progress = {},
+                       const FramesAsRead& as_read = {});
 
 }  // namespace matchboost

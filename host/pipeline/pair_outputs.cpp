@@ -73,14 +73,26 @@ void write_stereo(const std::string& out, const MatchResult& r) {
   if (!r.crf->left_right_checked.empty()) io::write_pfm(out + "/disparity_crf_lrc.pfm", r.crf->left_right_checked);
 }
 
+// With the refinement, the learned flow at the matching scale is the "_coarse" one.
+std::string coarse_suffix(bool refined) { return refined ? "_coarse" : ""; }
+
 void write_flow(const std::string& out, const MatchResult& r) {
   const auto scale = static_cast<float>(std::max(r.spec.flow_range, 1));
-  io::write_flo(out + "/flow.flo", r.flow);
-  io::write_png(out + "/valid.png", r.valid);
-  io::write_png(out + "/preview.png", io::colourise_flow(r.flow, scale));
-  if (!r.crf) return;
-  io::write_flo(out + "/flow_crf.flo", r.crf->flow);
-  io::write_png(out + "/preview_crf.png", io::colourise_flow(r.crf->flow, scale));
+  const bool refined = !r.refined_flow.empty();
+  const std::string coarse = coarse_suffix(refined);
+  io::write_flo(out + "/flow" + coarse + ".flo", r.flow);
+  io::write_png(out + "/valid" + coarse + ".png", r.valid);
+  io::write_png(out + "/preview" + coarse + ".png", io::colourise_flow(r.flow, scale));
+  if (r.crf) {
+    io::write_flo(out + "/flow_crf" + coarse + ".flo", r.crf->flow);
+    io::write_png(out + "/preview_crf" + coarse + ".png", io::colourise_flow(r.crf->flow, scale));
+  }
+  if (!refined) return;
+  io::write_flo(out + "/flow.flo", r.refined_flow);
+  io::write_kitti_flow(out + "/flow.png", r.refined_flow);
+  // The colour scale of the coarse previews, in the full size's pixels.
+  io::write_png(out + "/preview.png",
+                io::colourise_flow(r.refined_flow, scale * static_cast<float>(r.refined_flow.cols) / static_cast<float>(r.width)));
 }
 
 void write_change(const std::string& out, const MatchResult& r) {
@@ -111,10 +123,13 @@ std::vector<std::string> pair_output_files(Task task, const OutputFiles& setting
       if (crf) files.insert(files.end(), {"disparity_crf.pfm", "confidence.png", "preview_crf.png"});
       if (crf && regularisation.left_right_check) files.push_back("disparity_crf_lrc.pfm");
       break;
-    case Task::flow:
-      files.insert(files.end(), {"flow.flo", "valid.png", "preview.png"});
-      if (crf) files.insert(files.end(), {"flow_crf.flo", "preview_crf.png"});
+    case Task::flow: {
+      const std::string coarse = coarse_suffix(regularisation.refine.has_value());
+      files.insert(files.end(), {"flow" + coarse + ".flo", "valid" + coarse + ".png", "preview" + coarse + ".png"});
+      if (crf) files.insert(files.end(), {"flow_crf" + coarse + ".flo", "preview_crf" + coarse + ".png"});
+      if (regularisation.refine) files.insert(files.end(), {"flow.flo", "flow.png", "preview.png"});
       break;
+    }
     case Task::change: files.insert(files.end(), {"change.png", "change_mask.png", "preview.png"}); break;
   }
   return files;
