@@ -161,16 +161,9 @@ class Evaluation {
   void flow(const datasets::GroundTruthPair& pair) {
     // With the refinement the pair is at full size: match it at --scale, score every
     // flow at full size (the coarse ones upsampled).
-    cv::Mat first = pair.first, second = pair.second;
-    FramesAsRead as_read;
-    if (const cv::Size size = datasets::scaled_size(first.size(), s_.scale);
-        scores_at_full_size(s_) && size != first.size()) {
-      as_read = {pair.first, pair.second};
-      first = datasets::resize_image(pair.first, size);
-      second = datasets::resize_image(pair.second, size);
-    }
-    const MatchResult r = match_pair(matcher_, first, second, flow_spec(s_.flow_range, s_.flow_stride),
-                                     s_.regularisation, {}, as_read);
+    const MatchFrames frames = frames_for_matching(pair.first, pair.second, scores_at_full_size(s_) ? s_.scale : 1.0);
+    const MatchResult r = match_pair(matcher_, frames.first, frames.second, flow_spec(s_.flow_range, s_.flow_stride),
+                                     s_.regularisation, {}, frames.as_read);
     const auto at_truth = [&](const cv::Mat& flow) { return resize_flow(flow, pair.flow.size()); };
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
     table_.add(pair.name, "model", flow_row(at_truth(r.flow), pair), unary_ms);

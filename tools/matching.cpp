@@ -132,13 +132,10 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
     throw std::runtime_error(left_path + " is " + std::to_string(left.cols) + "x" + std::to_string(left.rows) + " but " +
                              right_path + " is " + std::to_string(right.cols) + "x" + std::to_string(right.rows));
   const cv::Size full_size = left.size();
-  FramesAsRead as_read;
-  if (const cv::Size size = datasets::scaled_size(left.size(), scale); size != left.size()) {
-    as_read = {left, right};
-    left = datasets::resize_image(left, size);
-    right = datasets::resize_image(right, size);
-    std::printf("  scaled to %dx%d\n", size.width, size.height);
-  }
+  MatchFrames frames = frames_for_matching(left, right, scale);
+  left = frames.first;
+  right = frames.second;
+  if (left.size() != full_size) std::printf("  scaled to %dx%d\n", left.cols, left.rows);
   const Matcher matcher(model::load_model(model_path), options);
   check_candidates_fit(spec.candidates, left.cols, left.rows);  // as a batch does (a bad pair there)
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
@@ -161,7 +158,7 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
   std::printf("  %-10s %9.1f ms\n  %-10s %9.1f ms\n", "features", timings.features_ms, "volume", timings.volume_ms);
   clock.restart();
   MatchResult result =
-      derive_match_result(spec, std::move(cost), left, right, regularisation, matcher.context(), as_read);
+      derive_match_result(spec, std::move(cost), left, right, regularisation, matcher.context(), frames.as_read);
   result.timings = timings;
   // Winner-take-all, validity and, where asked for, the mean field, SGM and flow's refinement.
   clock.lap(regularisation.crf || regularisation.sgm || regularisation.refine ? "decisions" : "wta");

@@ -176,11 +176,10 @@ class BatchRun {
                                  std::to_string(first.cols) + "x" + std::to_string(first.rows) + ", " +
                                  job.pair->second_path + " is " + std::to_string(second.cols) + "x" +
                                  std::to_string(second.rows));
-      if (const cv::Size size = datasets::scaled_size(first.size(), options_.scale); size != first.size()) {
-        if (options_.regularisation.refine) job.as_read = {first, second};
-        first = datasets::resize_image(first, size);
-        second = datasets::resize_image(second, size);
-      }
+      MatchFrames frames = frames_for_matching(first, second, options_.scale);
+      first = frames.first;
+      second = frames.second;
+      if (options_.regularisation.refine) job.as_read = std::move(frames.as_read);
       r.read_ms = ms_since(start);
       r.width = first.cols;
       r.height = first.rows;

@@ -42,12 +42,16 @@ void check_frames(const cv::Mat& first, const cv::Mat& second) {
     throw std::invalid_argument("refine_flow: the frames must be CV_8UC3 of one size");
 }
 
-cv::Mat grey_at(const cv::Mat& bgr, cv::Size size) {
-  cv::Mat grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  if (grey.size() == size) return grey;
+cv::Mat grey(const cv::Mat& bgr) {
+  cv::Mat g;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+cv::Mat shrunk(const cv::Mat& image, cv::Size size) {
+  if (image.size() == size) return image;
   cv::Mat resized;
-  cv::resize(grey, resized, size, 0, 0, cv::INTER_AREA);
+  cv::resize(image, resized, size, 0, 0, cv::INTER_AREA);
   return resized;
 }
 
@@ -88,12 +92,7 @@ cv::Mat refine_flow(const cv::Mat& coarse, const cv::Mat& coarse_valid, const cv
   if (!coarse_valid.empty() && (coarse_valid.type() != CV_8UC1 || coarse_valid.size() != coarse.size()))
     throw std::invalid_argument("refine_flow: the coarse validity must be CV_8UC1 of the coarse flow's size");
 
-  cv::Mat flow = coarse.clone();
-  if (!coarse_valid.empty()) {
-    cv::Mat image;
-    cv::resize(first, image, coarse.size(), 0, 0, cv::INTER_AREA);
-    flow = fill_invalid_flow(coarse, coarse_valid, image);
-  }
+  cv::Mat flow = coarse_valid.empty() ? coarse : fill_invalid_flow(coarse, coarse_valid, shrunk(first, coarse.size()));
   // The octaves of the frames above the coarse size, coarsest first; a size within a
   // pixel of the coarse one is the coarse size itself (rounding of the matching scale).
   std::vector<cv::Size> sizes{first.size()};
@@ -108,9 +107,10 @@ cv::Mat refine_flow(const cv::Mat& coarse, const cv::Mat& coarse_valid, const cv
   refinement->setFixedPointIterations(params.fixed_point_iterations);
   refinement->setSorIterations(params.sor_iterations);
   refinement->setOmega(params.omega);
+  const cv::Mat first_grey = grey(first), second_grey = grey(second);
   for (auto size = sizes.rbegin(); size != sizes.rend(); ++size) {
-    flow = resize_flow(flow, *size);
-    refinement->calc(grey_at(first, *size), grey_at(second, *size), flow);
+    flow = resize_flow(flow, *size);  // a copy, also at the coarse size: calc writes into it
+    refinement->calc(shrunk(first_grey, *size), shrunk(second_grey, *size), flow);
   }
   return flow;
 }

@@ -1,6 +1,7 @@
 #include "host/pipeline/match_pair.hpp"
 
 #include "host/crf/flow_crf.hpp"
+#include "host/datasets/scaling.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/pipeline/disparity.hpp"
 #include "host/pipeline/volume_decisions.hpp"
@@ -158,6 +159,12 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
     case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;
   }
   return r;
+}
+
+MatchFrames frames_for_matching(const cv::Mat& first, const cv::Mat& second, double scale) {
+  const cv::Size size = datasets::scaled_size(first.size(), scale);
+  if (size == first.size()) return {first, second, {}};
+  return {datasets::resize_image(first, size), datasets::resize_image(second, size), {first, second}};
 }
 
 MatchResult match_pair(const Matcher& matcher, const cv::Mat& first, const cv::Mat& second, const MatchSpec& spec,

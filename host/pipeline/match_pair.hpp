@@ -90,6 +90,14 @@ struct FramesAsRead {
   cv::Mat first, second;
 };
 
+// A pair as it is matched: resized by `scale` (datasets::resize_image), with the frames
+// as read where that changed their size.
+struct MatchFrames {
+  cv::Mat first, second;
+  FramesAsRead as_read;
+};
+MatchFrames frames_for_matching(const cv::Mat& first, const cv::Mat& second, double scale);
+
 // Everything derived from `cost`, Matcher::cost_volume's of `first` and `second` for
 // `spec` (the CRF's colour features: `first`, and `second` for the right view). The CRF
 // runs on `device`, or on the CPU reference when it is null. std::invalid_argument where
