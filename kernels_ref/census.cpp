@@ -6,11 +6,6 @@
 
 namespace matchboost {
 
-void check_census_window(const CensusWindow& window) {
-  if (window.width < 1 || window.height < 1 || window.width % 2 == 0 || window.height % 2 == 0 || window.bits() > 64)
-    throw std::invalid_argument("census: the window must be odd in both sides and hold at most 65 pixels");
-}
-
 std::vector<std::uint64_t> census_transform(std::span<const std::uint8_t> grey, int width, int height,
                                             const CensusWindow& window) {
   check_census_window(window);

@@ -10,6 +10,7 @@
 // right image costs kCensusOutside (above every Hamming distance).
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace matchboost {
@@ -22,8 +23,12 @@ struct CensusWindow {
 inline constexpr std::uint8_t kCensusOutside = 255;
 
 // std::invalid_argument for a window that is even or exceeds 64 bits (every
-// implementation checks this first).
-void check_census_window(const CensusWindow& window);
+// implementation checks this first; inline so that the model reader, which checks a
+// model's census window, needs no kernel).
+inline void check_census_window(const CensusWindow& window) {
+  if (window.width < 1 || window.height < 1 || window.width % 2 == 0 || window.height % 2 == 0 || window.bits() > 64)
+    throw std::invalid_argument("census: the window must be odd in both sides and hold at most 65 pixels");
+}
 
 // `grey`: width x height intensities, row-major. std::invalid_argument for a window that
 // is even or exceeds 64 bits.

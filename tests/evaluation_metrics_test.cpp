@@ -49,6 +49,23 @@ TEST(StereoMetrics, BadRatesAndErrorsOverNonOccludedAndAllKnownPixels) {
   EXPECT_THROW(score_disparity(row({10, kNaN, 10, 10, 10, 10}), {truth, nonocc, {}}), std::invalid_argument);
 }
 
+// Away from depth edges: non-occluded pixels outside the discontinuity mask, NaN unless
+// the dataset has both masks.
+TEST(StereoMetrics, BadRatesAwayFromDepthEdges) {
+  // Errors 0, 1.5, 2.5, 3.5, 5; non-occluded are the first four, near an edge the second.
+  const cv::Mat truth = row({10, 10, 10, 10, 10, kNaN});
+  const cv::Mat estimate = row({10, 11.5f, 7.5f, 13.5f, 15, 99});
+  const cv::Mat nonocc = (cv::Mat_<unsigned char>(1, 6) << 255, 255, 255, 255, 0, 255);
+  const cv::Mat disc = (cv::Mat_<unsigned char>(1, 6) << 0, 255, 0, 0, 0, 0);
+  const StereoScores s = score_disparity(estimate, {truth, nonocc, disc});
+  EXPECT_EQ(s.pixels_away_from_edges, 3u);  // errors 0, 2.5, 3.5
+  EXPECT_DOUBLE_EQ(s.bad_away_from_edges[0], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.bad_away_from_edges[2], 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.bad_away_from_edges[3], 0.0);
+  EXPECT_TRUE(std::isnan(score_disparity(estimate, {truth, nonocc, {}}).bad_away_from_edges[1]));
+  EXPECT_TRUE(std::isnan(score_disparity(estimate, {truth, {}, disc}).bad_away_from_edges[1]));
+}
+
 TEST(StereoMetrics, BadRatesNearDepthDiscontinuities) {
   // Errors 0, 1.5, 2.5, 3.5, 5 at known pixels; the sixth pixel, unknown, is in the mask
   // too and must not count.

@@ -99,6 +99,7 @@ void expect_identical(const Model& a, const Model& b) {
     EXPECT_EQ(x.b, y.b) << "stump " << m;
     EXPECT_EQ(x.absolute, y.absolute) << "stump " << m;
   }
+  EXPECT_EQ(a.fine, b.fine);
   EXPECT_EQ(a.training_config, b.training_config);
 }
 
@@ -127,6 +128,31 @@ TEST_F(ModelFile, RoundTripIsExact) {
   expect_identical(loaded, model);
   EXPECT_EQ(encode_model(loaded), read_bytes(file("m.mbmodel")));
   EXPECT_EQ(folder_contents(), std::vector<std::string>{"m.mbmodel"});
+}
+
+// Fine channels make a version-3 file whose three fields follow the cell; the same model
+// without them is the version-2 file it always was.
+TEST_F(ModelFile, FineChannelsRoundTripAsVersionThree) {
+  Model model = sample_model();
+  model.fine = {true, 5, 3};  // 3 Lab + 14 census bits after the 17 texton responses
+  EXPECT_EQ(channel_count(model, Representation::texton_mean), 17u + 3u + 14u);
+  model.stumps.push_back({Representation::texton_mean, 1, 33, 0.5f, 2, -3, true});  // the last census bit
+  save_model(file("fine.mbmodel"), model);
+  const Bytes bytes = read_bytes(file("fine.mbmodel"));
+  EXPECT_EQ(le32(bytes, 8), 3u);
+  const std::size_t cell_at = 28 + le64(bytes, 20);
+  EXPECT_EQ(le32(bytes, cell_at + 4), 1u);
+  EXPECT_EQ(le32(bytes, cell_at + 8), 5u);
+  EXPECT_EQ(le32(bytes, cell_at + 12), 3u);
+  expect_identical(load_model(file("fine.mbmodel")), model);
+
+  Model plain = model;
+  plain.fine = {};
+  plain.stumps.pop_back();
+  const Bytes v2 = encode_model(plain);
+  EXPECT_EQ(le32(v2, 8), 2u);
+  EXPECT_EQ(v2, encode_model(sample_model()));
+  EXPECT_EQ(bytes.size(), v2.size() + 12 + 28);
 }
 
 // Version 1 files (24-byte stumps, no difference field, signed stumps only) still load:
@@ -276,12 +302,17 @@ TEST_F(ModelFile, EveryFlippedByteIsDetected) {
   const std::string path = file("flipped.mbmodel");
   for (std::size_t at = 0; at < good.size(); ++at) {
     SCOPED_TRACE("byte " + std::to_string(at) + " of " + std::to_string(good.size()));
-    const char* problem = at < 8 ? "wrong magic" : at < 12 ? "unsupported model format version" : at < 20 ? "payload"
-                                                                                                        : "checksum mismatch";
     // Lowest and highest bit of every byte, parsed in memory (load_model is read_file +
     // decode_model); one flip in 16 also through a file, which is slow on some disks.
     for (const unsigned bit : {0x01u, 0x80u}) {
       const Bytes bad = flipped(good, at, bit);
+      // A flipped version that this build also reads (2 -> 3) is caught by the checksum.
+      const std::uint32_t version = le32(bad, 8);
+      const bool readable = version >= kOldestModelFormatVersion && version <= kModelFormatVersion;
+      const char* problem = at < 8                ? "wrong magic"
+                            : at < 12 && !readable ? "unsupported model format version"
+                            : at >= 12 && at < 20  ? "payload"
+                                                   : "checksum mismatch";
       try {
         decode_model(bad, path);
         ADD_FAILURE() << "bit " << bit << ": no exception";
@@ -311,14 +342,14 @@ TEST_F(ModelFile, WrongMagicThrows) {
 TEST_F(ModelFile, WrongVersionThrows) {
   save_model(file("good.mbmodel"), sample_model());
   Bytes b = read_bytes(file("good.mbmodel"));
-  put_le32(b, 8, 3);
+  put_le32(b, 8, 4);
   fix_checksum(b);  // a well-formed file from a newer format
-  write_bytes(file("v3.mbmodel"), b);
-  EXPECT_LOAD_FAILS(file("v3.mbmodel"), "unsupported model format version 3 (this build reads versions 1 to 2)");
+  write_bytes(file("v4.mbmodel"), b);
+  EXPECT_LOAD_FAILS(file("v4.mbmodel"), "unsupported model format version 4 (this build reads versions 1 to 3)");
   put_le32(b, 8, 0);
   fix_checksum(b);
   write_bytes(file("v0.mbmodel"), b);
-  EXPECT_LOAD_FAILS(file("v0.mbmodel"), "unsupported model format version 0 (this build reads versions 1 to 2)");
+  EXPECT_LOAD_FAILS(file("v0.mbmodel"), "unsupported model format version 0 (this build reads versions 1 to 3)");
 }
 
 TEST_F(ModelFile, CorruptFieldsBehindAValidChecksumAreRejectedWithoutAllocating) {
@@ -434,6 +465,9 @@ TEST(ModelValidate, CatchesEachProblem) {
          "stump 2 reads ltp_words rectangle 0 of 0");
   expect("word", [](Model& m) { m.stumps[0].channel = 6; }, "stump 0 reads texton_words channel 6 of 6");
   expect("response", [](Model& m) { m.stumps[3].channel = 17; }, "stump 3 reads texton_mean channel 17 of 17");
+  expect("fine channel", [](Model& m) { m.fine = {false, 3, 3}; m.stumps[3].channel = 25; },
+         "stump 3 reads texton_mean channel 25 of 25");
+  expect("census window", [](Model& m) { m.fine = {true, 4, 3}; }, "model: fine channels' census: the window must be odd");
   expect("representation", [](Model& m) { m.stumps[4].representation = static_cast<Representation>(5); },
          "stump 4 has representation 5");
   expect("nan", [](Model& m) { m.stumps[2].theta = std::numeric_limits<float>::quiet_NaN(); },
@@ -630,6 +664,39 @@ TEST(ModelRandom, OctaveSizesDrawAsManySmallRectanglesAsLargeOnes) {
   EXPECT_NEAR(share_at_most(octaves, 3), 0.4, 0.02);
   EXPECT_NEAR(share_at_most(octaves, 15), 0.8, 0.02);
   EXPECT_NEAR(share_at_most(uniform, 3), 3.0 / 24.0, 0.02);
+}
+
+TEST(ModelRandom, RectanglesAtThePixelAreCentredOnItAndLeaveOtherDrawsAlone) {
+  RandomModelParams p;
+  p.rectangles_per_representation = 400;
+  p.sizes = RandomModelParams::Sizes::octaves;
+  codebook::SplitMix64 before(9), after(9);
+  const auto plain = random_rectangles(p, before);
+  p.pixel_share = 0.0;
+  const auto none = random_rectangles(p, after);
+  for (int r = 0; r < kRepresentations; ++r) {
+    const auto& a = plain[static_cast<std::size_t>(r)];
+    const auto& b = none[static_cast<std::size_t>(r)];
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a[k].x0 == b[k].x0 && a[k].y1 == b[k].y1);
+  }
+  p.pixel_share = 0.5;
+  codebook::SplitMix64 rng(9);
+  const auto sets = random_rectangles(p, rng);
+  std::size_t at_pixel = 0, ones = 0, total = 0;
+  for (const auto& rects : sets)
+    for (const box::BoxRect& rect : rects) {
+      ++total;
+      // Centred on the pixel: the doubled centre is 0, or +-1 for an even side.
+      const bool centred = std::abs(doubled_centre(rect.x0, rect.x1)) <= 1 && std::abs(doubled_centre(rect.y0, rect.y1)) <= 1;
+      at_pixel += centred ? 1 : 0;
+      ones += centred && rect.x1 - rect.x0 == 1 && rect.y1 - rect.y0 == 1 && rect.x0 == 0 && rect.y0 == 0 ? 1 : 0;
+    }
+  // Half of 2000 at the pixel, plus the few random ones that land there by chance.
+  EXPECT_NEAR(static_cast<double>(at_pixel) / static_cast<double>(total), 0.5, 0.06);
+  EXPECT_GT(ones, 0u);  // octave sizes put 1 x 1 rectangles on the pixel itself
+  p.pixel_share = 1.5;
+  EXPECT_THROW(random_model(small_codebooks(), p), std::invalid_argument);
 }
 
 TEST(ModelRandom, ScalesStumpWeightsDownForManyStumps) {

@@ -32,7 +32,7 @@ BoxSumResult brute_force(const StackQuery& q, const StackIntermediates& mid, int
         for (int x = gx * unit; x < std::min(width, (gx + 1) * unit); ++x) {
           const std::size_t p = static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x);
           if (mean) {
-            sum += mid.texton_values.plane(static_cast<int>(q.channel))[p];
+            sum += mid.average_values.plane(static_cast<int>(q.channel))[p];
             continue;
           }
           const SoftAssignment& a = mid.assignments[static_cast<std::size_t>(q.representation)];
@@ -110,7 +110,7 @@ TEST_F(RepresentationStackTest, SplitAcrossBindingsMatchesReferenceBitForBit) {
     EXPECT_EQ(stack.integral(r).sums, integral_image_ref(bins, 1).sums) << representation_name(r);
   }
   EXPECT_EQ(stack.chunk_count(Representation::texton_mean), 6);
-  EXPECT_EQ(stack.integral(Representation::texton_mean).sums, integral_image_ref(mid.texton_values, 1).sums);
+  EXPECT_EQ(stack.integral(Representation::texton_mean).sums, integral_image_ref(mid.average_values, 1).sums);
   const std::vector<StackQuery> queries = random_queries(width, height, words, 300, 10);
   const std::vector<BoxSumResult> sums = stack.box_sums(queries);
   for (std::size_t i = 0; i < queries.size(); ++i)

@@ -34,14 +34,13 @@ cv::Mat shifted(const cv::Mat& image, int shift, std::uint64_t seed) {
 }
 
 // Random stumps: rectangles up to 10 units either way and up to 12 wide, so many hang
-// over the borders; thresholds around zero; a and b in about ±1; half of them absolute.
+// over the borders; thresholds around zero (within a census bit's 0.5 on the fine
+// channels); a and b in about ±1; half of them absolute.
 StumpsByRepresentation random_stumps(const RepresentationStack& stack, int per_representation, std::uint64_t seed) {
   testing::Random random(seed);
   StumpsByRepresentation stumps;
   for (int r = 0; r < kRepresentations; ++r) {
     const auto rep = static_cast<Representation>(r);
-    const float unit = rep == Representation::texton_mean ? static_cast<float>(stack.texton_scale()) * 4.0f
-                                                          : static_cast<float>(kWeightOne) * 0.2f;
     for (int i = 0; i < per_representation; ++i) {
       StumpSpec s;
       s.rect.x0 = static_cast<int>(random.uniform(-10, 10));
@@ -49,6 +48,10 @@ StumpsByRepresentation random_stumps(const RepresentationStack& stack, int per_r
       s.rect.x1 = s.rect.x0 + static_cast<int>(random.uniform(1, 12));
       s.rect.y1 = s.rect.y0 + static_cast<int>(random.uniform(1, 12));
       s.channel = static_cast<std::uint32_t>(random.uniform(0, stack.shape(rep).channels - 1));
+      const bool fine = rep == Representation::texton_mean && s.channel >= features::kTextonDims;
+      const float unit = rep == Representation::texton_mean
+                             ? static_cast<float>(stack.texton_scale()) * (fine ? 0.5f : 4.0f)
+                             : static_cast<float>(kWeightOne) * 0.2f;
       s.threshold = unit * static_cast<float>(random.uniform(-100, 100)) / 100.0f;
       s.a = static_cast<std::int32_t>(random.uniform(-65536, 65536));
       s.b = static_cast<std::int32_t>(random.uniform(-65536, 65536));
@@ -132,6 +135,28 @@ TEST_F(CostVolumeEquivalence, StereoFlowAndChangeBitForBit) {
     std::size_t differing = 0;
     for (std::size_t i = 0; i < device.size(); ++i) differing += device[i] != reference[i];
     EXPECT_EQ(differing, 0u);
+  }
+}
+
+// Fine channels (raw Lab and 5 x 5 census bits after the texton responses): the device
+// volume and the fast CPU one equal the reference's bit for bit in every mode, with many
+// average-feature stumps on the fine channels.
+TEST_F(CostVolumeEquivalence, FineChannelsBitForBit) {
+  Pair pair = make_pair(53, 37, 3);
+  pair.config.fine = {true, 5, 5};
+  const RepresentationStack gpu1(pair.left, pair.config, StackPath::device, &vulkan());
+  const RepresentationStack gpu2(pair.right, pair.config, StackPath::device, &vulkan());
+  ASSERT_EQ(gpu1.shape(Representation::texton_mean).channels, 17 + 3 + 24);
+  const RepresentationStack ref1 = RepresentationStack::from_integrals(gpu1), ref2 = RepresentationStack::from_integrals(gpu2);
+  const StumpsByRepresentation stumps = random_stumps(ref1, 48, 13);
+  const auto& means = stumps[static_cast<std::size_t>(Representation::texton_mean)];
+  EXPECT_GT(std::count_if(means.begin(), means.end(), [](const StumpSpec& s) { return s.channel >= 17; }), 12);
+  const std::vector<std::vector<CandidateOffset>> modes = {stereo_candidates(-2, 9), flow_candidates(4, 2), {{0, 0}}};
+  for (const auto& candidates : modes) {
+    SCOPED_TRACE(std::to_string(candidates.size()) + " candidates");
+    const std::vector<std::int32_t> reference = volume(ref1, ref2, stumps, candidates, 7);
+    EXPECT_EQ(volume(gpu1, gpu2, stumps, candidates, 5), reference);
+    EXPECT_EQ(volume(ref1, ref2, stumps, candidates, 5, nullptr, CpuEvaluation::fast), reference);
   }
 }
 
@@ -332,7 +357,7 @@ TEST(CostVolumeReference, OneStumpMatchesHandComputation) {
     const std::vector<CandidateOffset> candidates = stereo_candidates(0, 3);
     const std::vector<std::int32_t> v = volume(a, b, stumps, candidates, 4);
     const auto value = [&](const StackIntermediates& m, int x, int y) {
-      return static_cast<std::int64_t>(m.texton_values.plane(13)[static_cast<std::size_t>(y * 19 + x)]);
+      return static_cast<std::int64_t>(m.average_values.plane(13)[static_cast<std::size_t>(y * 19 + x)]);
     };
     for (int y = 0; y < 11; ++y)
       for (int x = 0; x < 19; ++x)

@@ -6,6 +6,7 @@
 #include "host/datasets/dataset.hpp"
 #include "host/io/atomic_file.hpp"
 #include "host/training/stump_fit.hpp"
+#include "host/training/stump_usage.hpp"
 #include "host/training/trainer.hpp"
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
@@ -66,8 +67,12 @@ int run_train(std::span<char* const> args) {
   parser.option("margin", "PX", "2", "stereo/flow: a negative lies farther than this from the truth");
   parser.option("absolute", "F", "1", "share of drawn dimensions tested on |Phi1 - Phi2| instead of Phi1 - Phi2 (paper: the\n"
                 "alternative when systematic errors are alike in both images)");
-  parser.option("mean-share", "F", "", "share of drawn dimensions from the 17 average texton responses, the rest from the bags\n"
-                "of words (default: all five representations alike, as the paper draws)");
+  parser.option("mean-share", "F", "", "share of drawn dimensions from the average features (the 17 texton responses and\n"
+                "any fine channels), the rest from the bags of words (default: all five representations alike, as\n"
+                "the paper draws)");
+  parser.option("fine-channels", "SET", "none",
+                "fine full-resolution channels beside the texton responses in the average features: none, lab (raw\n"
+                "CIELab), censusWxH (the census bits of a W x H window, e.g. census5x5) or lab+censusWxH");
   parser.option("near-negatives", "F", "0", "stereo/flow: share of negatives drawn as near misses (0: all uniform)");
   parser.option("near-band", "PX", "10", "stereo/flow: near misses lie within --margin + this of the truth");
   parser.option("surface-negatives", "F", "0", "stereo: share of negatives at the disparity of another surface within\n"
@@ -94,6 +99,9 @@ int run_train(std::span<char* const> args) {
   parser.option("rect-offset-px", "N", std::to_string(bounds.max_offset_pixels),
                 "texton_mean: rectangle corners (or centres) within N pixels of the pixel");
   parser.option("rect-size-px", "N", std::to_string(bounds.max_size_pixels), "texton_mean: rectangle sides of 1 to N pixels");
+  parser.option("rect-at-pixel", "F", "0",
+                "share of rectangles centred on the pixel itself (with --rect-sizes octaves: 1 x 1, 3 x 3, ... at the\n"
+                "pixel), the rest placed as --rect-placement says");
   parser.option("seed", "S", "1", "seed of rectangles, samples and feature draws");
   if (!parser.parse(args, std::cout)) return 0;
 
@@ -137,6 +145,14 @@ int run_train(std::span<char* const> args) {
   config.rectangles.max_size_cells = parser.get_int("rect-size-cells");
   config.rectangles.max_offset_pixels = parser.get_int("rect-offset-px");
   config.rectangles.max_size_pixels = parser.get_int("rect-size-px");
+  config.rectangles.pixel_share = parser.get_double("rect-at-pixel");
+  if (!(config.rectangles.pixel_share >= 0.0 && config.rectangles.pixel_share <= 1.0))
+    throw cli::UsageError("train: --rect-at-pixel must lie in [0, 1]");
+  try {
+    config.fine = features::parse_fine_channels(parser.get("fine-channels"));
+  } catch (const std::invalid_argument& e) {
+    throw cli::UsageError(std::string("train: --fine-channels: ") + e.what());
+  }
   if (config.rectangles.max_offset_cells < 0 || config.rectangles.max_offset_pixels < 0 ||
       config.rectangles.max_size_cells < 1 || config.rectangles.max_size_pixels < 1)
     throw cli::UsageError("train: rectangle offsets must be at least 0 and sizes at least 1");
@@ -239,8 +255,11 @@ int run_train(std::span<char* const> args) {
     return 130;
   }
   model::save_model(out, run.model);
-  std::printf("train: wrote %s (%zu stumps, final loss %.5f) in %.1f s; loss curve %s\n", out.c_str(),
-              run.model.stumps.size(), run.losses.back(), seconds(), loss_log.c_str());
+  const std::string picks = out + ".picks.csv";
+  const std::string usage = training::stump_usage_csv(run.model);
+  io::write_file_atomically(picks, std::span(reinterpret_cast<const unsigned char*>(usage.data()), usage.size()));
+  std::printf("train: wrote %s (%zu stumps, final loss %.5f) in %.1f s; loss curve %s, picks per 100 rounds %s\n",
+              out.c_str(), run.model.stumps.size(), run.losses.back(), seconds(), loss_log.c_str(), picks.c_str());
   return 0;
 }
 

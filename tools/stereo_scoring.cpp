@@ -20,7 +20,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 
 std::vector<ScoreColumn> stereo_score_columns(bool masked_regions) {
   std::vector<ScoreColumn> columns;
-  for (const std::string region : {"noc", "all", "disc"})
+  for (const std::string region : {"noc", "all", "disc", "away"})
     for (const float t : evaluation::kBadThresholds)
       columns.push_back({"bad" + std::to_string(static_cast<int>(t)) + "_" + region, true, masked_regions || region == "all"});
   columns.push_back({"mae_noc", false, masked_regions});
@@ -42,6 +42,7 @@ std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const evaluat
   std::vector<double> row(s.bad_nonoccluded.begin(), s.bad_nonoccluded.end());
   row.insert(row.end(), s.bad_all.begin(), s.bad_all.end());
   row.insert(row.end(), s.bad_discontinuities.begin(), s.bad_discontinuities.end());
+  row.insert(row.end(), s.bad_away_from_edges.begin(), s.bad_away_from_edges.end());
   row.push_back(s.mae_nonoccluded);
   row.push_back(s.mae_all);
   row.push_back(known == 0 ? std::nan("") : static_cast<double>(estimated) / static_cast<double>(known));

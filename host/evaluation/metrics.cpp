@@ -73,7 +73,7 @@ StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth) 
   require_same_size(gt_disparity, estimate, "the estimated disparity");
   require_optional_mask(truth.nonoccluded, gt_disparity, "the non-occlusion mask");
   require_optional_mask(truth.near_discontinuities, gt_disparity, "the depth-discontinuity mask");
-  RegionErrors all, noc, disc;
+  RegionErrors all, noc, disc, away;
   for (int y = 0; y < gt_disparity.rows; ++y)
     for (int x = 0; x < gt_disparity.cols; ++x) {
       const float gt = gt_disparity.at<float>(y, x);
@@ -82,8 +82,10 @@ StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth) 
       if (!std::isfinite(d)) missing_estimate(x, y);
       const float error = std::abs(d - gt);
       all.add(error);
-      if (in_region(truth.nonoccluded, y, x)) noc.add(error);
-      if (in_region(truth.near_discontinuities, y, x)) disc.add(error);
+      const bool nonoccluded = in_region(truth.nonoccluded, y, x), near_edge = in_region(truth.near_discontinuities, y, x);
+      if (nonoccluded) noc.add(error);
+      if (near_edge) disc.add(error);
+      if (nonoccluded && !near_edge) away.add(error);
     }
   StereoScores s;
   s.pixels_all = all.pixels();
@@ -94,6 +96,9 @@ StereoScores score_disparity(const cv::Mat& estimate, const StereoTruth& truth) 
   s.mae_nonoccluded = truth.nonoccluded.empty() ? kNaN : noc.mean();
   s.pixels_discontinuities = disc.pixels();
   s.bad_discontinuities = truth.near_discontinuities.empty() ? all_nan() : disc.bad_fractions();
+  s.pixels_away_from_edges = away.pixels();
+  s.bad_away_from_edges =
+      truth.nonoccluded.empty() || truth.near_discontinuities.empty() ? all_nan() : away.bad_fractions();
   return s;
 }
 

@@ -4,7 +4,9 @@
 //  * stereo (Scharstein & Szeliski 2002; KITTI): the fraction of bad pixels, |d - d_gt|
 //    above 1, 2, 3 and 4 px, and the mean absolute error, over non-occluded and over all
 //    known pixels; the bad-pixel fractions also near depth discontinuities, the third
-//    region of the Middlebury v2 table (its disc.png), where window matchers fatten;
+//    region of the Middlebury v2 table (its disc.png), where window matchers fatten, and
+//    away from them (non-occluded, outside disc.png), where a matcher's own evidence is
+//    measured without the fattening;
 //  * flow (Baker et al. 2011): the end-point error |f - f_gt|, its mean;
 //  * change: the paper's TimeLapse measures (pixel accuracy, and per class, change and no
 //    change, recall and precision with their averages), and those change-detection work
@@ -33,8 +35,9 @@ struct StereoScores {
   // bad[k]: fraction of pixels with |d - d_gt| > kBadThresholds[k]. A region's figures are
   // NaN when the dataset has no mask for it.
   std::array<double, 4> bad_nonoccluded{}, bad_all{}, bad_discontinuities{};
+  std::array<double, 4> bad_away_from_edges{};  // non-occluded, not near a discontinuity: needs both masks
   double mae_nonoccluded = 0.0, mae_all = 0.0;
-  std::size_t pixels_nonoccluded = 0, pixels_all = 0, pixels_discontinuities = 0;
+  std::size_t pixels_nonoccluded = 0, pixels_all = 0, pixels_discontinuities = 0, pixels_away_from_edges = 0;
 };
 
 // estimate: CV_32FC1 disparities of the truth's size.

@@ -79,6 +79,15 @@ void build_opencv_lab_tables_once() {
 
 }  // namespace
 
+cv::Mat cielab(const cv::Mat& bgr8) {
+  require_bgr8(bgr8, "cielab");
+  cv::Mat bgr_unit, lab;
+  bgr8.convertTo(bgr_unit, CV_32F, 1.0 / 255.0);  // float Lab conversion expects [0, 1]
+  build_opencv_lab_tables_once();
+  cv::cvtColor(bgr_unit, lab, cv::COLOR_BGR2Lab);
+  return lab;
+}
+
 TextonKernels texton_kernels(float sigma, float radius_in_sigmas) {
   check_sigma(sigma, "kernel");
   if (!(std::isfinite(radius_in_sigmas) && radius_in_sigmas > 0.0f))
@@ -122,10 +131,8 @@ DescriptorImage texton_responses(const cv::Mat& bgr8, const TextonParams& params
   require_bgr8(bgr8, "texton_responses");
   check_params(params);
 
-  cv::Mat bgr_unit, lab, lightness;
-  bgr8.convertTo(bgr_unit, CV_32F, 1.0 / 255.0);  // float Lab conversion expects [0, 1]
-  build_opencv_lab_tables_once();
-  cv::cvtColor(bgr_unit, lab, cv::COLOR_BGR2Lab);
+  const cv::Mat lab = cielab(bgr8);
+  cv::Mat lightness;
   cv::extractChannel(lab, lightness, 0);
 
   std::array<TextonKernels, 3> gauss;

@@ -74,6 +74,10 @@ struct TextonKernels {
 // not finite and non-zero; the message names σ.
 TextonKernels texton_kernels(float sigma, float radius_in_sigmas);
 
+// The image in CIELab as the bank reads it: CV_32FC3, OpenCV's float conversion of the
+// BGR values scaled to [0, 1] (safe to call from several threads at once).
+cv::Mat cielab(const cv::Mat& bgr8);
+
 // The 17 filter responses at every pixel of an 8-bit BGR image (CV_8UC3, non-empty), in
 // the order and units above. Throws std::invalid_argument on another input type, on a
 // sigma that is not finite or is below kTextonMinSigma (the message names it), a

@@ -1,5 +1,6 @@
 #include "host/model/model.hpp"
 
+#include "host/features/fine_channels.hpp"
 #include "host/features/texton.hpp"
 #include "host/io/atomic_file.hpp"
 #include "host/io/byte_stream.hpp"
@@ -37,7 +38,8 @@ const codebook::Codebook& bag_codebook(const Model& model, Representation bag) {
 }
 
 std::uint32_t channel_count(const Model& model, Representation r) {
-  if (r == Representation::texton_mean) return features::kTextonDims;
+  if (r == Representation::texton_mean)
+    return features::kTextonDims + static_cast<std::uint32_t>(model.fine.count());
   const int words = bag_codebook(model, r).words;
   return words > 0 ? static_cast<std::uint32_t>(words) : 0u;
 }
@@ -71,6 +73,7 @@ void validate(const Model& model) {
     throw std::invalid_argument(std::string("model: ") + e.what());
   }
   if (model.cell < 1) throw std::invalid_argument("model: cell size " + std::to_string(model.cell) + " is below 1");
+  features::check_fine_channels(model.fine, "model");
 
   for (int r = 0; r < kRepresentations; ++r) {
     const auto& rects = model.rectangles[static_cast<std::size_t>(r)];
@@ -123,12 +126,20 @@ std::vector<unsigned char> encode_model(const Model& model) {
   validate(model);
   io::ByteWriter out;
   out.raw(std::span(reinterpret_cast<const unsigned char*>(kModelMagic), sizeof kModelMagic));
-  out.u32(kModelFormatVersion);
+  // A model without fine channels is written as version 2, byte for byte as before
+  // they existed (its hash, which batch runs record, stays the same).
+  const bool fine = model.fine.count() > 0;
+  out.u32(fine ? kModelFormatVersion : 2u);
   out.u64(0);  // payload size, patched below
   const std::vector<unsigned char> books = codebook::encode_codebooks(model.codebooks);
   out.u64(books.size());
   out.raw(books);
   out.i32(model.cell);
+  if (fine) {
+    out.u32(model.fine.lab ? 1u : 0u);
+    out.u32(static_cast<std::uint32_t>(model.fine.census_width));
+    out.u32(static_cast<std::uint32_t>(model.fine.census_height));
+  }
   for (const auto& rects : model.rectangles) {
     out.u32(static_cast<std::uint32_t>(rects.size()));  // < 2^32: validate() bounds stumps, memory bounds these
     for (const box::BoxRect& r : rects) {
@@ -192,6 +203,16 @@ Model decode_model(std::span<const unsigned char> bytes, const std::string& sour
   const std::uint64_t book_bytes = in.u64("codebook blob length");
   model.codebooks = codebook::decode_codebooks(in.take(book_bytes, "codebook blob"), source + " (embedded codebooks)");
   model.cell = in.i32("cell");
+  if (version >= 3) {
+    const std::uint32_t lab = in.u32("fine channels' Lab flag");
+    if (lab > 1) in.fail("fine channels' Lab flag is " + std::to_string(lab) + "; it must be 0 or 1");
+    model.fine.lab = lab == 1;
+    const std::uint32_t width = in.u32("fine channels' census width"), height = in.u32("fine channels' census height");
+    if (width > 64 || height > 64) in.fail("fine channels' census window " + std::to_string(width) + " x " +
+                                           std::to_string(height) + " is larger than 64 bits allow");
+    model.fine.census_width = static_cast<int>(width);
+    model.fine.census_height = static_cast<int>(height);
+  }
   for (int r = 0; r < kRepresentations; ++r) {
     const std::string rep = representation_name(static_cast<Representation>(r));
     const std::uint32_t n = in.count(kRectangleBytes, rep + " rectangles");

@@ -21,9 +21,10 @@
 //    (so 1.0 = one whole pixel's vote), and Phi^r is the mean of that over r's cells:
 //    word occurrences per cell. (The integral images hold the weights in fixed point,
 //    kWeightOne = 256 for 1; converting theta to those units is the evaluator's job.)
-//  * texton_mean: r is in pixels, relative to x; channel i (< 17) is texton response i,
-//    and Phi^r is its mean over r's pixels, in the response's own units (CIELab and
-//    filter responses on it).
+//  * texton_mean: r is in pixels, relative to x; channel i < 17 is texton response i,
+//    channels from 17 on the model's fine channels (Model::fine, host/features/
+//    fine_channels.hpp), and Phi^r is the channel's mean over r's pixels, in its own
+//    units (CIELab and filter responses on it; 0 or 1 for a census bit).
 //
 // theta is a real threshold in those units. a and b are fixed point, kStumpOne = 1.0,
 // so that H is accumulated exactly in int32 on every device (see validate()). How the
@@ -31,6 +32,7 @@
 // (shaders/include/stump.inc), not the model's.
 
 #include "host/codebook/codebook.hpp"
+#include "host/features/fine_channels.hpp"
 #include "host/stack/representation_stack.hpp"
 #include "kernels_ref/box_sum.hpp"
 
@@ -64,6 +66,8 @@ struct Model {
   // (texton_mean, in pixels); not necessarily centred on it.
   std::array<std::vector<box::BoxRect>, kRepresentations> rectangles;
   std::vector<Stump> stumps;
+  // Fine channels appended to the average features (none in models before version 3).
+  features::FineChannelParams fine;
   std::string training_config;  // free-form JSON text describing how it was trained (may be empty)
 };
 
@@ -76,7 +80,8 @@ inline constexpr int kMaxRectangleCoordinate = 1 << 15;
 const codebook::Codebook& bag_codebook(const Model& model, Representation bag);
 
 // Number of channels of a representation: the codebook's words for a bag of words,
-// features::kTextonDims (17) for texton_mean. Throws like bag_codebook.
+// features::kTextonDims (17) plus the fine channels for texton_mean. Throws like
+// bag_codebook.
 std::uint32_t channel_count(const Model& model, Representation r);
 
 // Checks everything the evaluators rely on; throws std::invalid_argument naming the
@@ -85,6 +90,7 @@ std::uint32_t channel_count(const Model& model, Representation r);
 //    least one word, words * dims centre values, and whatever else save_codebooks
 //    requires (finite centres, a positive sigma, 0 or dims positive dimension scales);
 //  * cell >= 1;
+//  * fine channels that features::check_fine_channels accepts;
 //  * every rectangle non-empty (x0 < x1, y0 < y1), corners within ±kMaxRectangleCoordinate;
 //  * every stump: a representation 0..4, a rectangle index below that representation's
 //    rectangle count, a channel below its channel count, a finite theta, and a + b
@@ -95,8 +101,9 @@ std::uint32_t channel_count(const Model& model, Representation r);
 //    can never overflow.
 void validate(const Model& model);
 
-// Model file, version 2 (version 1, which has no difference field and only signed
-// stumps, is still read). All integers little-endian (signed ones two's complement),
+// Model file, version 3 (versions 1 and 2 are still read; a model without fine channels
+// is written as version 2, which has no fine-channel fields; version 1 has no difference
+// field and only signed stumps). All integers little-endian (signed ones two's complement),
 // floats IEEE-754 binary32 little-endian, whatever the host's byte order.
 //
 //   offset  size  field
@@ -108,6 +115,8 @@ void validate(const Model& model);
 //                   B          the codebooks, exactly as a codebook file (codebook.hpp, with its own
 //                              header and checksum; encode_codebooks / decode_codebooks)
 //                   4          cell, int32 (>= 1)
+//                   12         version 3 only: fine channels, uint32 each: Lab (0 or 1), census width,
+//                              census height (0 x 0: no census bits)
 //                   5 times, for texton_words, sift_words, ltp_words, selfsim_words, texton_mean:
 //                     4        rectangle count R, uint32
 //                     16 * R   rectangles: x0, y0, x1, y1, int32 each
@@ -122,7 +131,7 @@ void validate(const Model& model);
 // Every count is checked against the bytes left before anything is allocated for it,
 // and the decoded model must pass validate().
 inline constexpr char kModelMagic[8] = {'M', 'B', 'M', 'O', 'D', 'E', 'L', '\0'};
-inline constexpr std::uint32_t kModelFormatVersion = 2;
+inline constexpr std::uint32_t kModelFormatVersion = 3;
 inline constexpr std::uint32_t kOldestModelFormatVersion = 1;
 
 // The file's bytes; validates first (std::invalid_argument).

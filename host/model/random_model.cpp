@@ -1,5 +1,6 @@
 #include "host/model/random_model.hpp"
 
+#include "host/features/texton.hpp"
 #include "util/splitmix64.hpp"
 
 #include <algorithm>
@@ -48,13 +49,15 @@ int random_side(codebook::SplitMix64& rng, RandomModelParams::Sizes sizes, int m
 }
 
 // Draw order (offsets, then sizes, then the centred coins) keeps the corner placement's
-// uniform rectangles those of models trained before the other draws existed.
-box::BoxRect random_rect(codebook::SplitMix64& rng, const RandomModelParams& p, int max_offset, int max_size) {
-  const int offset_x = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
-  const int offset_y = static_cast<int>(uniform_int(rng, -max_offset, max_offset));
+// uniform rectangles those of models trained before the other draws existed. A rectangle
+// at the pixel draws no offsets: its centre is the pixel, whatever the placement.
+box::BoxRect random_rect(codebook::SplitMix64& rng, const RandomModelParams& p, int max_offset, int max_size,
+                         bool at_pixel) {
+  const int offset_x = at_pixel ? 0 : static_cast<int>(uniform_int(rng, -max_offset, max_offset));
+  const int offset_y = at_pixel ? 0 : static_cast<int>(uniform_int(rng, -max_offset, max_offset));
   const int size_x = random_side(rng, p.sizes, max_size);
   const int size_y = random_side(rng, p.sizes, max_size);
-  const bool corner = p.placement == RandomModelParams::Placement::corner;
+  const bool corner = !at_pixel && p.placement == RandomModelParams::Placement::corner;
   box::BoxRect r{};
   r.x0 = corner ? offset_x : centred_low_edge(rng, offset_x, size_x);
   r.y0 = corner ? offset_y : centred_low_edge(rng, offset_y, size_y);
@@ -72,9 +75,12 @@ std::array<std::vector<box::BoxRect>, kRepresentations> random_rectangles(const 
     const bool bag = r < kBagsOfWords;
     auto& rects = out[static_cast<std::size_t>(r)];
     rects.reserve(static_cast<std::size_t>(p.rectangles_per_representation));
-    for (int k = 0; k < p.rectangles_per_representation; ++k)
+    for (int k = 0; k < p.rectangles_per_representation; ++k) {
+      // No coin when no rectangle is at the pixel: the draws of earlier models stay.
+      const bool at_pixel = p.pixel_share > 0.0 && rng.unit() < p.pixel_share;
       rects.push_back(random_rect(rng, p, bag ? p.max_offset_cells : p.max_offset_pixels,
-                                  bag ? p.max_size_cells : p.max_size_pixels));
+                                  bag ? p.max_size_cells : p.max_size_pixels, at_pixel));
+    }
   }
   return out;
 }
@@ -85,6 +91,7 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
   require(p.max_offset_cells >= 0 && p.max_offset_pixels >= 0, "max offsets must not be negative");
   require(p.max_size_cells >= 1 && p.max_size_pixels >= 1, "max sizes must be at least 1");
   require(p.absolute_fraction >= 0.0 && p.absolute_fraction <= 1.0, "absolute_fraction must lie in [0, 1]");
+  require(p.pixel_share >= 0.0 && p.pixel_share <= 1.0, "pixel_share must lie in [0, 1]");
   // Corners must stay within validate()'s bound.
   require(p.max_offset_cells <= kMaxRectangleCoordinate / 2 && p.max_size_cells <= kMaxRectangleCoordinate / 2 &&
               p.max_offset_pixels <= kMaxRectangleCoordinate / 2 && p.max_size_pixels <= kMaxRectangleCoordinate / 2,
@@ -93,7 +100,8 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
   Model model;
   model.codebooks = std::move(codebooks);
   model.cell = 4;
-  validate(model);  // the codebooks, before their word counts are used
+  model.fine = p.fine;
+  validate(model);  // the codebooks and fine channels, before their channel counts are used
 
   codebook::SplitMix64 rng(p.seed);
   model.rectangles = random_rectangles(p, rng);
@@ -114,7 +122,9 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
     s.representation = static_cast<Representation>(r);
     s.rectangle = static_cast<std::uint32_t>(rng.below(model.rectangles[r].size()));
     s.channel = static_cast<std::uint32_t>(rng.below(channels[r]));
-    s.theta = uniform_symmetric(rng, r < kBagsOfWords ? 0.5 : 10.0);
+    // Fine channels (after the texton responses) differ by a census bit's 1 or a few Lab units.
+    const bool fine = r == kBagsOfWords && s.channel >= features::kTextonDims;
+    s.theta = uniform_symmetric(rng, r < kBagsOfWords ? 0.5 : fine ? 1.0 : 10.0);
     s.a = static_cast<std::int32_t>(uniform_int(rng, -bound, bound));
     s.b = static_cast<std::int32_t>(uniform_int(rng, -bound, bound));
     s.absolute = rng.unit() < p.absolute_fraction;
@@ -132,7 +142,10 @@ Model random_model(std::vector<codebook::Codebook> codebooks, const RandomModelP
                           ", \"absolute_fraction\": " + std::to_string(p.absolute_fraction) +
                           // Only when not the original draw, so older configurations keep their text.
                           (p.placement == RandomModelParams::Placement::centred ? ", \"rect_placement\": \"centred\"" : "") +
-                          (p.sizes == RandomModelParams::Sizes::octaves ? ", \"rect_sizes\": \"octaves\"" : "") + "}";
+                          (p.sizes == RandomModelParams::Sizes::octaves ? ", \"rect_sizes\": \"octaves\"" : "") +
+                          (p.pixel_share > 0.0 ? ", \"pixel_share\": " + std::to_string(p.pixel_share) : std::string()) +
+                          (p.fine.count() > 0 ? ", \"fine_channels\": \"" + features::fine_channels_text(p.fine) + "\"" : std::string()) +
+                          "}";
   validate(model);
   return model;
 }

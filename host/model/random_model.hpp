@@ -32,10 +32,16 @@ struct RandomModelParams {
   // log-uniform: as many small rectangles as large ones.
   enum class Sizes { uniform, octaves };
   Sizes sizes = Sizes::uniform;
+  // Share of rectangles centred on the pixel itself (offset 0, sizes as above): with
+  // octave sizes, the 1 x 1, 1 x 2, 3 x 3 ... rectangles that read a pixel's own fine
+  // evidence, beside the context rectangles around it.
+  double pixel_share = 0.0;  // in [0, 1]
   int max_offset_cells = 8;   // >= 0
   int max_size_cells = 8;     // >= 1
   int max_offset_pixels = 24; // >= 0
   int max_size_pixels = 24;   // >= 1
+  // Fine channels of the average features (none: the channels of the paper's model).
+  features::FineChannelParams fine;
   // Share of stumps that test the absolute difference (so every evaluator is checked on
   // both kinds).
   double absolute_fraction = 0.5;  // in [0, 1]

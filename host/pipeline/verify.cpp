@@ -51,7 +51,7 @@ Judgement verify_integral_images(const VerifyInput& in, bool perturb) {
     device.insert(device.end(), d.begin(), d.end());
     reference.insert(reference.end(), r.begin(), r.end());
   };
-  add(in.cpu_mid[0].texton_values);
+  add(in.cpu_mid[0].average_values);
   for (int bag = 0; bag < kBagsOfWords; ++bag)
     add(bow_cell_histograms_ref(in.cpu_mid[0].assignments[static_cast<std::size_t>(bag)], in.first.cols, in.first.rows,
                                 in.config.cell, 0, in.config.codebooks[static_cast<std::size_t>(bag)].words));

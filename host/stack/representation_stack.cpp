@@ -57,21 +57,26 @@ WordCentres centres_of(const codebook::Codebook& c, int bag, int dims) {
   return WordCentres{c.words, c.dims, c.centres};
 }
 
-// The average-feature channels in fixed point, planar, with every value checked
-// against the bound the exactness argument needs.
-ChannelPlanes texton_fixed_point(const features::DescriptorImage& responses, std::int32_t scale) {
-  ChannelPlanes planes(responses.width, responses.height, responses.dims);
+// The average-feature channels in fixed point, planar: the texton responses, then the
+// fine channels, every value checked against the bound the exactness argument needs.
+ChannelPlanes average_feature_values(const features::DescriptorImage& responses, const features::DescriptorImage& fine,
+                                     std::int32_t scale) {
+  ChannelPlanes planes(responses.width, responses.height, responses.dims + fine.dims);
   const std::size_t n = responses.pixels();
-  for (int d = 0; d < responses.dims; ++d) {
-    std::int32_t* out = planes.plane(d);
-    for (std::size_t p = 0; p < n; ++p) {
-      const float v = responses.data[p * static_cast<std::size_t>(responses.dims) + static_cast<std::size_t>(d)];
-      if (!(std::fabs(v) <= kTextonResponseBound))
-        throw std::runtime_error("texton response " + std::to_string(v) + " (channel " + std::to_string(d) +
-                                 ") outside the fixed-point bound of " + std::to_string(kTextonResponseBound));
-      out[p] = static_cast<std::int32_t>(std::lround(v * static_cast<float>(scale)));
+  const auto convert = [&](const features::DescriptorImage& image, int first) {
+    for (int d = 0; d < image.dims; ++d) {
+      std::int32_t* out = planes.plane(first + d);
+      for (std::size_t p = 0; p < n; ++p) {
+        const float v = image.data[p * static_cast<std::size_t>(image.dims) + static_cast<std::size_t>(d)];
+        if (!(std::fabs(v) <= kTextonResponseBound))
+          throw std::runtime_error("average feature " + std::to_string(v) + " (channel " + std::to_string(first + d) +
+                                   ") outside the fixed-point bound of " + std::to_string(kTextonResponseBound));
+        out[p] = static_cast<std::int32_t>(std::lround(v * static_cast<float>(scale)));
+      }
     }
-  }
+  };
+  convert(responses, 0);
+  if (fine.dims > 0) convert(fine, responses.dims);
   return planes;
 }
 
@@ -156,12 +161,13 @@ void RepresentationStack::build_cpu(const cv::Mat& bgr8, const StackConfig& conf
                                     StackIntermediates* intermediates) {
   Stopwatch clock(times);
   const features::DescriptorImage texton = features::texton_responses(bgr8, config.descriptors.texton);
+  const features::DescriptorImage fine = features::fine_channels(bgr8, config.fine);
   clock.lap("texton");
   const auto mean = static_cast<std::size_t>(Representation::texton_mean);
-  ChannelPlanes values = texton_fixed_point(texton, texton_scale_);
+  ChannelPlanes values = average_feature_values(texton, fine, texton_scale_);
   host_[mean] = integral_image_ref(values, 1);
   shapes_[mean] = host_[mean].shape;
-  if (intermediates) intermediates->texton_values = std::move(values);
+  if (intermediates) intermediates->average_values = std::move(values);
   clock.lap("integral");
   for (int bag = 0; bag < kBagsOfWords; ++bag) {
     const auto r = static_cast<std::size_t>(bag);
@@ -200,12 +206,13 @@ void RepresentationStack::build_device(const cv::Mat& bgr8, const StackConfig& c
 
   Stopwatch clock(times);
   const features::DescriptorImage texton = features::texton_responses(bgr8, config.descriptors.texton);
+  const features::DescriptorImage fine = features::fine_channels(bgr8, config.fine);
   clock.lap("texton");
 
   // Average features: upload each chunk of channels, integrate on the device, keep.
   {
     const auto mean = static_cast<std::size_t>(Representation::texton_mean);
-    const ChannelPlanes values = texton_fixed_point(texton, texton_scale_);
+    const ChannelPlanes values = average_feature_values(texton, fine, texton_scale_);
     shapes_[mean] = integral_shape_for(values, 1);
     integral.check_limits(shapes_[mean]);
     const std::size_t in_plane = values.plane_size() * sizeof(std::int32_t);
@@ -230,7 +237,7 @@ void RepresentationStack::build_device(const cv::Mat& bgr8, const StackConfig& c
       device_[mean].push_back(std::move(chunk));
     }
     clock.lap("integral");
-    if (intermediates) intermediates->texton_values = values;
+    if (intermediates) intermediates->average_values = values;
   }
 
   for (int bag = 0; bag < kBagsOfWords; ++bag) {

@@ -2,12 +2,14 @@
 // The five feature representations of one image that the matching classifier reads
 // over rectangles (paper, "Implementation details"): four bags of visual words (texton,
 // dense SIFT, local ternary patterns, self-similarity; soft-assigned, accumulated on a
-// cell grid) and the average of the 17 raw texton responses (full resolution), each as
-// exact integral images. One object owns them and answers rectangle queries; nobody
+// cell grid) and the average features at full resolution (texton_mean: the 17 raw texton
+// responses, then the fine channels a configuration asks for, host/features/
+// fine_channels.hpp), each as exact integral images. One object owns them and answers rectangle queries; nobody
 // outside knows how they are laid out or split across device buffers.
 
 #include "host/codebook/codebook.hpp"
 #include "host/features/dense_sift.hpp"
+#include "host/features/fine_channels.hpp"
 #include "host/features/ltp.hpp"
 #include "host/features/self_similarity.hpp"
 #include "host/features/texton.hpp"
@@ -59,14 +61,16 @@ struct StackConfig {
   // soft assignment or integral images: most of a stack's time) and holds no channels,
   // so a query or stump on it is an error; evaluation leaves out those no stump reads.
   std::array<bool, kBagsOfWords> computed_bags{true, true, true, true};
+  // Fine channels appended to the average features after the 17 texton responses.
+  features::FineChannelParams fine;
 };
 
 // A configuration from a codebook file's codebooks, placed by their descriptor names
 // (kBagDescriptorNames); throws std::invalid_argument naming a missing or repeated one.
 StackConfig stack_config_from(std::vector<codebook::Codebook> codebooks);
 
-// Largest |texton response| the fixed-point average features allow; responses on
-// CIELab stay far inside it (Gaussians of Lab within ±128, derivatives and LoG smaller).
+// Largest |average feature| the fixed point allows; responses on CIELab stay far inside
+// it (Gaussians of Lab within ±128, derivatives and LoG smaller), fine channels too.
 inline constexpr float kTextonResponseBound = 256.0f;
 
 // Fixed-point scale of the average features for an image of `pixels` pixels: the largest
@@ -76,7 +80,8 @@ std::int32_t texton_fixed_point_scale(std::size_t pixels);
 
 // A rectangle query at pixel (x, y) of the image. For the bags of words, the rectangle is
 // in cells, relative to the cell holding (x, y); for texton_mean, in pixels. channel: a
-// word (0 .. words-1) or a texton response (0 .. 16).
+// word (0 .. words-1) or an average feature (0 .. 16 the texton responses, then the fine
+// channels).
 struct StackQuery {
   Representation representation = Representation::texton_mean;
   int x = 0;
@@ -101,7 +106,7 @@ enum class StackPath { cpu_reference, cpu_fast, device };
 // and the fixed-point average-feature planes.
 struct StackIntermediates {
   std::array<SoftAssignment, kBagsOfWords> assignments;
-  ChannelPlanes texton_values;
+  ChannelPlanes average_values;
 };
 
 class RepresentationStack {

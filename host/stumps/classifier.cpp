@@ -7,6 +7,7 @@ namespace matchboost {
 StackConfig stack_config_for(const model::Model& model) {
   StackConfig config = stack_config_from(model.codebooks);
   config.cell = model.cell;
+  config.fine = model.fine;
   return config;
 }
 

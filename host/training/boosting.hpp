@@ -33,11 +33,11 @@ struct BoostParams {
   // on Middlebury (docs/models.md) absolute stumps lowered the unary bad-2 rate from 31 %
   // to 23 % at 500 rounds.
   double absolute_fraction = 1.0;
-  // Share of drawn dimensions taken from the average texton responses (texton_mean),
-  // the rest uniform over the four bags of words. Unset: the representation is uniform
-  // over all five, as the paper samples. texton_mean has 17 channels against 512 per bag
-  // of words but wins most rounds (docs/models.md), so its few dimensions may deserve
-  // more of the draws.
+  // Share of drawn dimensions taken from the average features (texton_mean: the 17
+  // texton responses and any fine channels), the rest uniform over the four bags of
+  // words. Unset: the representation is uniform over all five, as the paper samples.
+  // texton_mean has far fewer channels than the 512 per bag of words but wins most
+  // rounds (docs/models.md), so its few dimensions may deserve more of the draws.
   std::optional<double> mean_share;
   std::uint64_t seed = 1;
 };

@@ -87,6 +87,8 @@ std::string config_json(const TrainConfig& c) {
   // their text (and fingerprint).
   if (r.placement == model::RandomModelParams::Placement::centred) j += ",\"rect_placement\":\"centred\"";
   if (r.sizes == model::RandomModelParams::Sizes::octaves) j += ",\"rect_sizes\":\"octaves\"";
+  if (r.pixel_share > 0.0) j += ",\"pixel_share\":" + std::to_string(r.pixel_share);
+  if (c.fine.count() > 0) j += ",\"fine_channels\":" + JsonObject::quote(features::fine_channels_text(c.fine));
   j += "}";
   return j;
 }
@@ -124,6 +126,7 @@ TrainRun train_matching_model(std::span<const datasets::GroundTruthPair> pairs,
   } else {
     skeleton.codebooks = std::move(codebooks);
     skeleton.cell = config.cell;
+    skeleton.fine = config.fine;
     model::RandomModelParams rect_params = config.rectangles;
     codebook::SplitMix64 rng(codebook::derive_seed(config.boost.seed, 0x52454354u));  // "RECT"
     skeleton.rectangles = model::random_rectangles(rect_params, rng);

@@ -22,6 +22,9 @@ struct TrainConfig {
   // used (the paper's 200 random rectangles per representation); seed = boost.seed.
   model::RandomModelParams rectangles;
   int cell = 4;
+  // Fine channels beside the 17 texton responses in the average features (the model
+  // records them; none: the paper's features).
+  features::FineChannelParams fine;
   std::string data;  // what was trained on (dataset folders and scale), for the record
 };
 
