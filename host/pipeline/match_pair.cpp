@@ -49,6 +49,7 @@ void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, con
   r.sgm_disparity =
       fused_sgm_disparity(r.cost, first, second, r.spec.d_min, r.spec.d_max - r.spec.d_min + 1, params, device);
   r.sgm_on_device = device != nullptr;
+  r.sgm_learned_share = params.learned_share;
   r.sgm_ms = ms_since(start);
 }
 
@@ -109,8 +110,9 @@ std::string MatchResult::summary() const {
                 spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
   std::string line = text;
   if (!sgm_disparity.empty()) {
-    std::snprintf(text, sizeof text, "; SGM (fused with census, %s, %.0f ms): %.1f%% pass its left-right check",
-                  sgm_on_device ? "vulkan" : "cpu", sgm_ms, percent_nonzero(sgm_disparity == sgm_disparity));
+    std::snprintf(text, sizeof text, "; SGM (%s, %s, %.0f ms): %.1f%% pass its left-right check",
+                  sgm_learned_share < 1.0f ? "fused with census" : "learned cost alone", sgm_on_device ? "vulkan" : "cpu",
+                  sgm_ms, percent_nonzero(sgm_disparity == sgm_disparity));
     line += text;
   }
   if (!refined_flow.empty()) {

@@ -75,6 +75,7 @@ struct MatchResult {
   double sgm_ms = 0.0;
   double refine_ms = 0.0;
   bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
+  float sgm_learned_share = 0.0f;  // the learned cost's share in SGM's cost (1: no census)
 
   // One line: the share passing inverse matching and the CRF's iterations and times.
   std::string summary() const;

@@ -51,12 +51,13 @@ std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised);
 
 // The learned cost fused with census through SGM: matchboost's SGM regularisation.
 // Penalties on the normalised 0..254 scale. P1 40, P2 480 were the best of (20, 240),
-// (40, 240), (40, 480), (80, 960) on the Middlebury 2005/2006 training scenes (bad-2 of
-// the fused cost 12.36 %, of the learned cost alone 14.74 %); the learned cost's share
-// 0.25 is the measured fusion (docs/models.md).
+// (40, 240), (40, 480), (80, 960) on the Middlebury 2005/2006 training scenes, for the
+// first shipped model and again for the one with fine channels; the learned cost's share
+// 0.75 was the best of 0.25, 0.5, 0.75 and 1 there for the model with fine channels
+// (bad-2 12.28, 10.69, 10.07, 10.38 %; docs/models.md).
 struct FusedSgmParams {
   SgmParams penalties{40, 480};
-  float learned_share = 0.25f;  // 1: the learned cost alone; 0: census alone
+  float learned_share = 0.75f;  // 1: the learned cost alone; 0: census alone
   CensusWindow census;
 };
 
