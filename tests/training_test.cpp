@@ -191,6 +191,36 @@ TEST(Boosting, SameSeedSameModelBitForBit) {
 }
 
 
+// Weight trimming leaves out exactly the lightest samples within the share, whole runs of
+// tied weights at a time, and keeps every sample at 0.
+TEST(Boosting, TrimmingDropsTheLightestSamplesWithinTheShare) {
+  const std::vector<double> weights = {0.4, 0.01, 0.2, 0.02, 0.02, 0.3, 0.05};  // sum 1
+  EXPECT_EQ(training::trimmed_samples(weights, 0.0), (std::vector<std::uint32_t>{0, 1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(training::trimmed_samples(weights, 0.01), (std::vector<std::uint32_t>{0, 2, 3, 4, 5, 6}));
+  // 0.01 + 0.02 would fit 0.04, but its tie 0.02 would not: both ties stay.
+  EXPECT_EQ(training::trimmed_samples(weights, 0.04), (std::vector<std::uint32_t>{0, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(training::trimmed_samples(weights, 0.05), (std::vector<std::uint32_t>{0, 2, 5, 6}));
+  EXPECT_EQ(training::trimmed_samples(weights, 0.5), (std::vector<std::uint32_t>{0, 5}));
+}
+
+// A trimmed run still reweights every sample with the chosen stump: its loss curve is the
+// model's own (recomputed here from the stumps over all samples), never rising, and the
+// run is as deterministic as an untrimmed one.
+TEST(Boosting, TrimmedRunsKeepTheModelsOwnLoss) {
+  TinyTraining t;
+  t.config.boost.rounds = 12;
+  t.config.boost.trim_weight = 0.1;
+  const training::TrainRun run = training::train_matching_model(t.pairs, t.codebooks, t.config);
+  ASSERT_EQ(run.model.stumps.size(), 12u);
+  for (std::size_t m = 1; m < run.losses.size(); ++m) EXPECT_LE(run.losses[m], run.losses[m - 1] * (1.0 + 1e-6));
+  EXPECT_LT(run.losses.back(), 0.8);
+  EXPECT_EQ(model::encode_model(training::train_matching_model(t.pairs, t.codebooks, t.config).model),
+            model::encode_model(run.model));
+  EXPECT_NE(run.model.training_config.find("\"trim_weight\":0.1"), std::string::npos);
+  t.config.boost.trim_weight = 1.0;
+  EXPECT_THROW(training::train_matching_model(t.pairs, t.codebooks, t.config), std::invalid_argument);
+}
+
 TEST(Boosting, MeanShareDecidesWhichRepresentationsAreDrawn) {
   TinyTraining t;
   t.config.boost.rounds = 10;

@@ -70,6 +70,9 @@ int run_train(std::span<char* const> args) {
   parser.option("mean-share", "F", "", "share of drawn dimensions from the average features (the 17 texton responses and\n"
                 "any fine channels), the rest from the bags of words (default: all five representations alike, as\n"
                 "the paper draws)");
+  parser.option("trim-weight", "F", "0",
+                "weight trimming: fit each round's dimensions on the heaviest samples only, leaving out the\n"
+                "lightest ones that carry at most this share of the weight (e.g. 0.01; 0: every sample)");
   parser.option("fine-channels", "SET", "none",
                 "fine full-resolution channels beside the texton responses in the average features: none, lab (raw\n"
                 "CIELab), censusWxH (the census bits of a W x H window, e.g. census5x5) or lab+censusWxH");
@@ -128,6 +131,9 @@ int run_train(std::span<char* const> args) {
   config.sampling.near_fraction = parser.get_double("near-negatives");
   config.boost.absolute_fraction = parser.get_double("absolute");
   if (!parser.get("mean-share").empty()) config.boost.mean_share = parser.get_double("mean-share");
+  config.boost.trim_weight = parser.get_double("trim-weight");
+  if (!(config.boost.trim_weight >= 0.0 && config.boost.trim_weight < 1.0))
+    throw cli::UsageError("train: --trim-weight must lie in [0, 1)");
   config.sampling.near_band = parser.get_int("near-band");
   config.sampling.surface_fraction = parser.get_double("surface-negatives");
   config.sampling.surface_reach = parser.get_int("surface-reach");

@@ -42,6 +42,30 @@ std::vector<FeatureDimension> draw_dimensions(const RectangleSets& rectangles,
 
 }  // namespace
 
+std::vector<std::uint32_t> trimmed_samples(std::span<const double> weights, double trim_weight) {
+  std::vector<std::uint32_t> kept;
+  if (!(trim_weight > 0.0)) {
+    kept.resize(weights.size());
+    for (std::size_t i = 0; i < kept.size(); ++i) kept[i] = static_cast<std::uint32_t>(i);
+    return kept;
+  }
+  std::vector<double> sorted(weights.begin(), weights.end());
+  std::sort(sorted.begin(), sorted.end());
+  double total = 0.0;
+  for (const double w : sorted) total += w;
+  // The cut: the largest weight whose lighter-or-equal samples stay within the share.
+  double dropped = 0.0, cut = -1.0;
+  for (std::size_t i = 0; i < sorted.size(); ++i) {
+    if (dropped + sorted[i] > trim_weight * total) break;
+    dropped += sorted[i];
+    // Only whole runs of equal weights are dropped, so ties at the cut are kept together.
+    if (i + 1 == sorted.size() || sorted[i + 1] != sorted[i]) cut = sorted[i];
+  }
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    if (weights[i] > cut) kept.push_back(static_cast<std::uint32_t>(i));
+  return kept;
+}
+
 BoostState initial_state(const TrainingSet& set) {
   BoostState state;
   const double positive = 0.5 / static_cast<double>(set.positives()), negative = 0.5 / static_cast<double>(set.negatives());
@@ -59,7 +83,8 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
            const std::function<bool(const BoostState&)>& on_round) {
   if (params.rounds < 0 || params.dimensions_per_round < 1 || params.max_thresholds < 1 ||
       !(params.absolute_fraction >= 0.0 && params.absolute_fraction <= 1.0) ||
-      (params.mean_share && !(*params.mean_share >= 0.0 && *params.mean_share <= 1.0)))
+      (params.mean_share && !(*params.mean_share >= 0.0 && *params.mean_share <= 1.0)) ||
+      !(params.trim_weight >= 0.0 && params.trim_weight < 1.0))
     throw std::invalid_argument("boosting parameters out of range");
   for (std::size_t r = 0; r < kRepresentations; ++r)
     if (rectangles[r].empty() || channels[r] == 0) throw std::invalid_argument("boosting: a representation has no rectangle or channel");
@@ -71,7 +96,21 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
   std::vector<std::int32_t> outputs(samples.size());
   // A draw whose every dimension is constant on the samples gives no split; the next
   // draw of the same round is taken (attempt counts into the seed).
+  const bool trimming = params.trim_weight > 0.0;
   for (int round = static_cast<int>(state.stumps.size()); round < params.rounds; ++round) {
+    // The samples this round's fits see, and their labels and weights.
+    std::vector<std::uint32_t> subset;
+    std::vector<std::int8_t> subset_labels;
+    std::vector<double> subset_weights;
+    if (trimming) {
+      subset = trimmed_samples(state.weights, params.trim_weight);
+      for (const std::uint32_t i : subset) {
+        subset_labels.push_back(labels[i]);
+        subset_weights.push_back(state.weights[i]);
+      }
+    }
+    const std::span<const std::int8_t> fit_labels = trimming ? std::span<const std::int8_t>(subset_labels) : labels;
+    const std::span<const double> fit_weights = trimming ? std::span<const double>(subset_weights) : state.weights;
     StumpFit best;
     FeatureDimension chosen;
     for (int attempt = 0; !best.valid; ++attempt) {
@@ -80,9 +119,9 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
           draw_dimensions(rectangles, channels, params, round, attempt, params.dimensions_per_round);
       std::vector<StumpFit> fits(dims.size());
       parallel_for(0, static_cast<std::ptrdiff_t>(dims.size()), [&](std::ptrdiff_t k) {
-        std::vector<float> values(samples.size());
-        set.evaluate(rectangles, dims[static_cast<std::size_t>(k)], values);
-        fits[static_cast<std::size_t>(k)] = fit_stump(values, labels, state.weights, params.max_thresholds);
+        std::vector<float> values(fit_labels.size());
+        set.evaluate(rectangles, dims[static_cast<std::size_t>(k)], subset, values);
+        fits[static_cast<std::size_t>(k)] = fit_stump(values, fit_labels, fit_weights, params.max_thresholds);
       });
       for (std::size_t k = 0; k < dims.size(); ++k)
         if (fits[k].valid && (!best.valid || fits[k].gain > best.gain)) {

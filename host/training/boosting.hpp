@@ -39,6 +39,11 @@ struct BoostParams {
   // texton_mean has far fewer channels than the 512 per bag of words but wins most
   // rounds (docs/models.md), so its few dimensions may deserve more of the draws.
   std::optional<double> mean_share;
+  // Weight trimming (Friedman, Hastie & Tibshirani 2000, section 9): the drawn dimensions
+  // are fitted only on the heaviest samples, leaving out the lightest ones that together
+  // carry at most this share of the weight; the chosen stump's outputs and the reweighting
+  // still take every sample, so the recorded loss stays the model's. 0: every sample.
+  double trim_weight = 0.0;  // in [0, 1)
   std::uint64_t seed = 1;
 };
 
@@ -52,6 +57,11 @@ struct BoostState {
 // Whether the draws can pick a bag of words: not when every dimension comes from the
 // average texton responses (mean_share 1). The training set then leaves the bags out.
 bool draws_bags_of_words(const BoostParams& params);
+
+// The samples a round fits on under weight trimming: ascending indices of every sample
+// but the lightest ones whose weights sum to at most trim_weight of the total (ties at the
+// cut are kept). All of them when trim_weight is 0.
+std::vector<std::uint32_t> trimmed_samples(std::span<const double> weights, double trim_weight);
 
 // The state before the first round: equal total weight per class, no stumps.
 BoostState initial_state(const TrainingSet& set);

@@ -63,6 +63,7 @@ std::string config_json(const TrainConfig& c) {
   j += ",\"absolute_fraction\":" + std::to_string(b.absolute_fraction);
   // Only when set: configurations from before the option keep their text (and fingerprint).
   if (b.mean_share) j += ",\"mean_share\":" + std::to_string(*b.mean_share);
+  if (b.trim_weight > 0.0) j += ",\"trim_weight\":" + std::to_string(b.trim_weight);
   j += ",\"positives_per_pair\":" + std::to_string(s.positives_per_pair);
   j += ",\"negatives_per_positive\":" + std::to_string(s.negatives_per_positive);
   j += ",\"margin\":" + std::to_string(s.margin);

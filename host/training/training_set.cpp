@@ -38,19 +38,22 @@ void TrainingSet::append_samples(std::span<const MatchSample> more) {
   samples_.insert(samples_.end(), more.begin(), more.end());
 }
 
-// Calls per_sample(i, sum1, sum2, area, unit) for every sample, with the exact box sums
-// over the common window (area 0 when it is empty) and the representation's
-// fixed-point unit for that sample's pair.
+// Calls per_sample(k, sum1, sum2, area, unit) for every sample (the k-th of the subset),
+// with the exact box sums over the common window (area 0 when it is empty) and the
+// representation's fixed-point unit for that sample's pair.
 template <typename PerSample>
 void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representation r, std::uint32_t rectangle,
-                                  std::uint32_t channel, PerSample&& per_sample) const {
+                                  std::uint32_t channel, std::span<const std::uint32_t> subset,
+                                  PerSample&& per_sample) const {
   const auto ri = static_cast<std::size_t>(r);
   const box::BoxRect rect = rectangles[ri].at(rectangle);
   std::uint32_t current = UINT32_MAX;
   std::span<const std::uint32_t> plane1, plane2;
   int gw = 0, gh = 0, cell = 1;
   float unit = 1.0f;
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
+  const std::size_t count = subset.empty() ? samples_.size() : subset.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t i = subset.empty() ? k : subset[k];
     const MatchSample& s = samples_[i];
     if (s.pair != current) {
       current = s.pair;
@@ -75,17 +78,29 @@ void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representatio
     const int p2x = on_cells ? c.x2 : s.x2, p2y = on_cells ? c.y2 : s.y2;
     const box::BoxRect w = box::common_window(p1x, p1y, p2x, p2y, rect, gw, gh);
     if (box::window_is_empty(w)) {
-      per_sample(i, 0, 0, 0, unit);
+      per_sample(k, 0, 0, 0, unit);
       continue;
     }
     const box::Box b1 = box::box_at(p1x, p1y, w, gw, gh), b2 = box::box_at(p2x, p2y, w, gw, gh);
-    per_sample(i, box::box_sum(plane1, gw, b1), box::box_sum(plane2, gw, b2), box::box_area(b1), unit);
+    per_sample(k, box::box_sum(plane1, gw, b1), box::box_sum(plane2, gw, b2), box::box_area(b1), unit);
   }
 }
 
 void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<float> values) const {
   if (values.size() != samples_.size()) throw std::invalid_argument("training: one value per sample expected");
-  for_each_sample(rectangles, dim.representation, dim.rectangle, dim.channel,
+  evaluate(rectangles, dim, {}, values);
+}
+
+void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<const std::uint32_t> subset,
+                           std::span<float> values) const {
+  if (values.size() != (subset.empty() ? samples_.size() : subset.size()))
+    throw std::invalid_argument("training: one value per sample (of the subset, if one is given) expected");
+  for (std::size_t k = 1; k < subset.size(); ++k)
+    if (subset[k] <= subset[k - 1]) throw std::invalid_argument("training: a subset's indices must ascend");
+  if (!subset.empty() && subset.back() >= samples_.size())
+    throw std::out_of_range("training: a subset names sample " + std::to_string(subset.back()) + " of " +
+                            std::to_string(samples_.size()));
+  for_each_sample(rectangles, dim.representation, dim.rectangle, dim.channel, subset,
                   [&](std::size_t i, int sum1, int sum2, int area, float unit) {
                     const double difference = static_cast<double>(sum1) - static_cast<double>(sum2);
                     values[i] = area == 0 ? kAlwaysBelow
@@ -97,7 +112,7 @@ void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim
 void TrainingSet::stump_outputs(const RectangleSets& rectangles, const model::Stump& stump,
                                 std::span<std::int32_t> out) const {
   if (out.size() != samples_.size()) throw std::invalid_argument("training: one output per sample expected");
-  for_each_sample(rectangles, stump.representation, stump.rectangle, stump.channel,
+  for_each_sample(rectangles, stump.representation, stump.rectangle, stump.channel, {},
                   [&](std::size_t i, int sum1, int sum2, int area, float unit) {
                     out[i] = box::stump_value(sum1, sum2, area, stump.theta * unit, stump.absolute, stump.a, stump.b);
                   });

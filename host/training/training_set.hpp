@@ -47,6 +47,10 @@ class TrainingSet {
   // per cell, texton response units), for sample i; kAlwaysBelow where the window is
   // empty.
   void evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<float> values) const;
+  // The same for the samples `subset` names (ascending indices): values[k] for sample
+  // subset[k].
+  void evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<const std::uint32_t> subset,
+                std::span<float> values) const;
 
   // out[i] = the stump's response on sample i in fixed point, computed exactly as the
   // cost-volume evaluators do (box::stump_value with theta converted per image as
@@ -57,9 +61,11 @@ class TrainingSet {
   struct PairStacks {
     RepresentationStack first, second;
   };
+  // per_sample(k, ...) for the k-th sample of `subset` (ascending), or of all samples
+  // when subset is empty.
   template <typename PerSample>
   void for_each_sample(const RectangleSets& rectangles, Representation r, std::uint32_t rectangle,
-                       std::uint32_t channel, PerSample&& per_sample) const;
+                       std::uint32_t channel, std::span<const std::uint32_t> subset, PerSample&& per_sample) const;
 
   // A sample's positions on the bags of words' cell grid (x / cell), computed once: an
   // integer division per coordinate was a large part of every evaluation.
