@@ -94,9 +94,9 @@ void boost(const TrainingSet& set, const RectangleSets& rectangles,
   for (std::size_t i = 0; i < samples.size(); ++i) labels[i] = samples[i].label;
 
   std::vector<std::int32_t> outputs(samples.size());
+  const bool trimming = params.trim_weight > 0.0;
   // A draw whose every dimension is constant on the samples gives no split; the next
   // draw of the same round is taken (attempt counts into the seed).
-  const bool trimming = params.trim_weight > 0.0;
   for (int round = static_cast<int>(state.stumps.size()); round < params.rounds; ++round) {
     // The samples this round's fits see, and their labels and weights.
     std::vector<std::uint32_t> subset;
