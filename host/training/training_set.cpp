@@ -87,8 +87,7 @@ void TrainingSet::for_each_sample(const RectangleSets& rectangles, Representatio
 }
 
 void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<float> values) const {
-  if (values.size() != samples_.size()) throw std::invalid_argument("training: one value per sample expected");
-  evaluate(rectangles, dim, {}, values);
+  evaluate(rectangles, dim, {}, values);  // an empty subset: every sample
 }
 
 void TrainingSet::evaluate(const RectangleSets& rectangles, FeatureDimension dim, std::span<const std::uint32_t> subset,
