@@ -306,6 +306,28 @@ TEST_F(BatchCommand, DatasetFolderWithScaleAndCrf) {
   EXPECT_TRUE(fs::exists(file("ds/ThirdSize_Scene0/disparity_crf_lrc.pfm")));
 }
 
+// --dataset on pairs without ground truth (what a new rig records): a raw KITTI drive
+// and a folder of left.png/right.png, named after their folders.
+TEST_F(BatchCommand, DatasetFolderOfPairsWithoutTruth) {
+  const fs::path drive = folder() / "rig" / "drive_0001";
+  fs::create_directories(drive / "image_02" / "data");
+  fs::create_directories(drive / "image_03" / "data");
+  fs::copy_file(file("l0.png"), drive / "image_02" / "data" / "0000000000.png");
+  fs::copy_file(file("r0.png"), drive / "image_03" / "data" / "0000000000.png");
+  fs::create_directories(folder() / "rig" / "bench");
+  fs::copy_file(file("l1.png"), folder() / "rig" / "bench" / "left.png");
+  fs::copy_file(file("r1.png"), folder() / "rig" / "bench" / "right.png");
+  std::string log;
+  ASSERT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " batch --dataset " + file("rig") + " --mode stereo --model " +
+                                file("model.mbm") + " --path cpu --no-crf --no-sgm --max-disparity 3 --out " + file("rig_out"),
+                            &log)),
+            0)
+      << log;
+  EXPECT_NE(log.find("2 done, 0 skipped, 0 failed"), std::string::npos) << log;
+  for (const char* name : {"bench", "drive_0001_0000000000"})
+    EXPECT_TRUE(fs::exists(folder() / "rig_out" / name / "done.json")) << name << "\n" << log;
+}
+
 // batch --mode flow --crf writes what `matchboost flow --crf` writes for the same pair
 // (it stopped with "the CRF is for stereo" before).
 TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {

@@ -224,6 +224,73 @@ TEST_F(DatasetReaders, KittiBothYearsUseOccTruthAndNocMask) {
   }
 }
 
+TEST_F(DatasetReaders, PairsWithOrWithoutTruthTakeKittiFramesRawDrivesAndLeftRightFolders) {
+  // KITTI 2015: frame 10 with truth, frame 11 without; a testing folder without any.
+  const fs::path kitti = dir("rig/kitti2015/training");
+  image(dir("rig/kitti2015/training/image_2") / "000007_10.png", 1);
+  image(kitti / "image_2" / "000007_11.png", 3);
+  image(dir("rig/kitti2015/training/image_3") / "000007_10.png", 2);
+  image(kitti / "image_3" / "000007_11.png", 4);
+  io::write_kitti_disparity((dir("rig/kitti2015/training/disp_noc_0") / "000007_10.png").string(),
+                            cv::Mat(kH, kW, CV_32FC1, cv::Scalar(12.0f)));
+  image(dir("rig/kitti2015/testing/image_2") / "000003_10.png", 5);
+  image(dir("rig/kitti2015/testing/image_3") / "000003_10.png", 6);
+  // Raw KITTI: image_02/data and image_03/data of a drive.
+  image(dir("rig/2011_09_26_drive_0001_sync/image_02/data") / "0000000000.png", 7);
+  image(dir("rig/2011_09_26_drive_0001_sync/image_03/data") / "0000000000.png", 8);
+  // A folder of one pair, and Middlebury 2014's names without disp0.pfm.
+  image(dir("rig/mine/frame1") / "left.png", 9);
+  image(dir("rig/mine/frame1") / "right.png", 10);
+  image(dir("rig/mine/frame2") / "im0.png", 11);
+  image(dir("rig/mine/frame2") / "im1.png", 12);
+
+  const std::vector<PairEntry> pairs = list_pairs((folder() / "rig").string(), Task::stereo, Truth::optional);
+  std::vector<std::string> names, layouts;
+  for (const PairEntry& e : pairs) {
+    names.push_back(e.name);
+    layouts.push_back(e.layout);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"2011_09_26_drive_0001_sync_0000000000", "kitti2015_testing_000003_10",
+                                             "kitti2015_training_000007_10", "kitti2015_training_000007_11",
+                                             "mine_frame1", "mine_frame2"}));
+  EXPECT_EQ(layouts, (std::vector<std::string>{"kitti_raw", "kitti2015", "kitti2015", "kitti2015", "image_pair", "image_pair"}));
+  for (const PairEntry& e : pairs) {
+    SCOPED_TRACE(e.name);
+    EXPECT_EQ(e.truth_path.empty(), e.name != "kitti2015_training_000007_10");
+    const GroundTruthPair p = load_pair(e, Task::stereo, 0.5);
+    EXPECT_EQ(p.first.size(), cv::Size(kW / 2, kH / 2));
+    EXPECT_EQ(p.second.size(), p.first.size());
+    EXPECT_EQ(p.disparity.empty(), e.truth_path.empty());
+    EXPECT_TRUE(p.nonoccluded.empty() || !e.truth_path.empty());
+  }
+  EXPECT_FLOAT_EQ(load_pair(pairs.at(2), Task::stereo).disparity.at<float>(1, 1), 12.0f);
+
+  // Pairs with ground truth only: the one KITTI frame; a folder without any is an error.
+  const std::vector<PairEntry> with_truth = list_pairs((folder() / "rig").string(), Task::stereo);
+  ASSERT_EQ(with_truth.size(), 1u);
+  EXPECT_EQ(with_truth[0].name, "kitti2015_training_000007_10");
+  try {
+    list_pairs((folder() / "rig/mine").string(), Task::stereo);
+    ADD_FAILURE() << "a folder without ground truth listed pairs with it";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mine: holds no stereo pairs with ground truth"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DatasetReaders, PairWithoutItsSecondImageIsNamed) {
+  image(dir("raw/drive/image_02/data") / "0000000004.png", 1);
+  dir("raw/drive/image_03/data");
+  image(dir("lr/frame") / "left.jpg", 1);
+  for (const auto& [root, missing] : {std::pair{"raw", "image_03/data/0000000004.png"}, std::pair{"lr", "frame/right.jpg"}}) {
+    try {
+      list_pairs((folder() / root).string(), Task::stereo, Truth::optional);
+      ADD_FAILURE() << root << ": listed a pair without its second image";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(missing) + ": no such file"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST_F(DatasetReaders, FlyingThings3dPfmWithOcclusionMask) {
   const fs::path seq = dir("ft3d/A-0001-0006");
   image(dir("ft3d/A-0001-0006/RGB_cleanpass/left") / "0006.png", 1);
@@ -383,7 +450,7 @@ TEST_F(DatasetReaders, EmptyOrWrongTaskFolderIsAClearError) {
     list_pairs(levir.string(), Task::stereo);
     ADD_FAILURE() << "a change dataset listed stereo pairs";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("levir: holds no stereo pairs of a known layout (middlebury2006"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("levir: holds no stereo pairs with ground truth of a known layout (middlebury2006"), std::string::npos)
         << e.what();
   }
   EXPECT_THROW(list_pairs((folder() / "absent").string(), Task::flow), std::runtime_error);

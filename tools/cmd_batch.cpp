@@ -58,7 +58,9 @@ int run_batch(std::span<char* const> args) {
       "Manifest: one pair per line, FIRST SECOND [NAME], paths relative to the manifest's folder,\n"
       "# comments; NAME defaults to the first path without extension, '/' -> '_'.\n"
       "Dataset (--dataset DIR instead): every pair of the mode's task in any layout `matchboost eval`\n"
-      "reads, by name; failures name the pair's position in that order.\n\n"
+      "reads, with or without ground truth, and stereo pairs without any (raw KITTI image_02/data +\n"
+      "image_03/data, folders of left.png + right.png or im0.png + im1.png), by name; failures name\n"
+      "the pair's position in that order.\n\n"
       "Shards: --shard K/N takes every N-th pair from K; without it, Slurm job arrays\n"
       "(SLURM_ARRAY_TASK_ID, _COUNT, _MIN, _STEP) or Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX\n"
       "with --shard-count) give it; else 0/1.\n\n"
@@ -66,7 +68,7 @@ int run_batch(std::span<char* const> args) {
       "more); 101 the batch stopped: an error that is not one pair's (the manifest, the model, an\n"
       "unwritable output folder, a full disk); 2 bad options.");
   parser.option("manifest", "FILE", "", "the pairs (format above; this or --dataset is required)");
-  parser.option("dataset", "DIR", "", "the pairs of a dataset folder (any layout of `matchboost eval`) instead of a manifest");
+  parser.option("dataset", "DIR", "", "the pairs of a dataset folder (any layout above) instead of a manifest");
   parser.option("mode", "stereo|flow|change", "", "what to compute (required)");
   add_model_and_output_options(parser);
   add_stereo_range_options(parser);

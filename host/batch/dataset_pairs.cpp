@@ -4,7 +4,7 @@ namespace matchboost::batch {
 
 std::vector<ManifestPair> dataset_pairs(const std::string& root, datasets::Task task) {
   std::vector<ManifestPair> pairs;
-  for (const datasets::PairEntry& entry : datasets::list_pairs(root, task)) {
+  for (const datasets::PairEntry& entry : datasets::list_pairs(root, task, datasets::Truth::optional)) {
     ManifestPair pair;
     pair.line = static_cast<int>(pairs.size()) + 1;
     pair.first_path = entry.first_path;

@@ -1,8 +1,9 @@
 #pragma once
 // The pairs of a dataset folder as a batch runs them (`matchboost batch --dataset DIR`):
-// every pair of any layout host/datasets/ reads for the task, in list_pairs' order (by
-// name), named after PairEntry::name. Only the two images are read by the batch; the
-// ground truth is not needed to make cost volumes.
+// every pair of any layout host/datasets/ reads for the task, with or without ground
+// truth (Truth::optional: also raw KITTI drives and left/right folders), in list_pairs'
+// order (by name), named after PairEntry::name. Only the two images are read by the
+// batch; the ground truth is not needed to make cost volumes.
 
 #include "host/batch/manifest.hpp"
 #include "host/datasets/dataset.hpp"

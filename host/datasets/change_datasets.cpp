@@ -129,9 +129,9 @@ bool list_oscd(const fs::path& folder, const std::string& base, std::vector<Pair
 
 }  // namespace
 
-const Layout kCdnet{"cdnet", Task::change, list_cdnet, read_cdnet};
-const Layout kLevir{"levir", Task::change, list_levir, read_binary_change};
-const Layout kSztaki{"sztaki", Task::change, list_sztaki, read_binary_change};
-const Layout kOscd{"oscd", Task::change, list_oscd, read_binary_change};
+const Layout kCdnet{"cdnet", Task::change, list_cdnet, read_cdnet, nullptr};
+const Layout kLevir{"levir", Task::change, list_levir, read_binary_change, nullptr};
+const Layout kSztaki{"sztaki", Task::change, list_sztaki, read_binary_change, nullptr};
+const Layout kOscd{"oscd", Task::change, list_oscd, read_binary_change, nullptr};
 
 }  // namespace matchboost::datasets

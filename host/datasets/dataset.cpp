@@ -14,7 +14,7 @@ namespace {
 const Layout* const kLayouts[] = {&kMiddlebury2006, &kMiddleburyV2, &kMiddlebury2001, &kMiddlebury2014,
                                   &kKitti2012,      &kKitti2015,    &kFlyingThings3d, &kSintel,
                                   &kMiddleburyFlow, &kFlyingChairs, &kCdnet,          &kLevir,
-                                  &kSztaki,         &kOscd};
+                                  &kSztaki,         &kOscd,           &kKittiRaw,       &kImagePairFolder};
 
 // The name stem of a folder's pairs: its path below `root` with '/' as '_' (the root's
 // own name when it is the root).
@@ -44,6 +44,11 @@ cv::Mat known_truth(const GroundTruthPair& pair, Task task) {
 }
 
 void check_read(const GroundTruthPair& pair, Task task, const PairEntry& entry) {
+  if (entry.truth_path.empty()) {
+    if (!pair.disparity.empty() || !pair.flow.empty() || !pair.change.empty())
+      throw std::logic_error(entry.layout + " read ground truth of a pair that has none");
+    return;
+  }
   const cv::Mat& truth = task == Task::stereo ? pair.disparity : task == Task::flow ? pair.flow : pair.change;
   const int type = task == Task::stereo ? CV_32FC1 : task == Task::flow ? CV_32FC2 : CV_8UC1;
   if (truth.empty() || truth.type() != type) throw std::logic_error(entry.layout + " read no " + task_name(task) + " ground truth");
@@ -70,7 +75,7 @@ std::optional<Task> task_named(std::string_view mode) {
   return std::nullopt;
 }
 
-std::vector<PairEntry> list_pairs(const std::string& root, Task task) {
+std::vector<PairEntry> list_pairs(const std::string& root, Task task, Truth truth) {
   std::error_code error;
   if (!fs::is_directory(root, error)) throw std::runtime_error(root + ": no such folder");
   std::vector<PairEntry> pairs;
@@ -79,11 +84,15 @@ std::vector<PairEntry> list_pairs(const std::string& root, Task task) {
     const fs::path folder = pending.back();
     pending.pop_back();
     bool claimed = false;
-    for (const Layout* layout : kLayouts)
-      if (layout->task == task && layout->list(folder, name_base(root, folder), pairs)) {
+    for (const Layout* layout : kLayouts) {
+      const auto list = truth == Truth::optional && layout->list_with_or_without_truth
+                            ? layout->list_with_or_without_truth
+                            : layout->list;
+      if (layout->task == task && list(folder, name_base(root, folder), pairs)) {
         claimed = true;
         break;
       }
+    }
     if (claimed) continue;
     const std::vector<fs::path> children = subfolders(folder);
     pending.insert(pending.end(), children.rbegin(), children.rend());
@@ -95,7 +104,8 @@ std::vector<PairEntry> list_pairs(const std::string& root, Task task) {
         if (!known.empty()) known += ", ";
         known += layout->name;
       }
-    throw std::runtime_error(root + ": holds no " + std::string(task_name(task)) + " pairs of a known layout (" + known + ")");
+    throw std::runtime_error(root + ": holds no " + std::string(task_name(task)) + " pairs" +
+                             (truth == Truth::required ? " with ground truth" : "") + " of a known layout (" + known + ")");
   }
   std::sort(pairs.begin(), pairs.end(), [](const PairEntry& a, const PairEntry& b) { return a.name < b.name; });
   for (std::size_t i = 1; i < pairs.size(); ++i)
@@ -124,13 +134,16 @@ GroundTruthPair read_and_scale(const PairEntry& entry, Task task, double scale) 
   if (layout == std::end(kLayouts)) throw std::invalid_argument("unknown dataset layout '" + entry.layout + "'");
   if ((*layout)->task != task)
     throw std::invalid_argument(entry.first_path + ": a " + entry.layout + " pair has no " + task_name(task) + " ground truth");
-  GroundTruthPair pair = (*layout)->read(entry);
+  GroundTruthPair pair;
+  if (entry.truth_path.empty()) read_images(entry, pair);  // a pair without ground truth, or one read without it
+  else pair = (*layout)->read(entry);
   check_read(pair, task, entry);
   const cv::Size size = scaled_size(pair.first.size(), scale);
   if (size == pair.first.size()) return pair;
 
   pair.first = resize_image(pair.first, size);
   pair.second = resize_image(pair.second, size);
+  if (entry.truth_path.empty()) return pair;
   if (!pair.nonoccluded.empty() || !pair.near_discontinuities.empty()) {
     const std::vector<int> sources = nearest_known_sources(known_truth(pair, task), size);
     for (cv::Mat* mask : {&pair.nonoccluded, &pair.near_discontinuities})

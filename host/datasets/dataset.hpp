@@ -46,9 +46,16 @@ struct PairEntry {
   bool mirrored = false;
 };
 
+// Which pairs a listing takes: those with ground truth of the task (training,
+// evaluation), or every pair of images a layout recognises, with or without it (a batch,
+// self-supervised training): then KITTI's frames without disparity maps, raw KITTI
+// drives and folders of left/right images too (host/datasets/unlabelled_stereo.cpp).
+enum class Truth { required, optional };
+
 // Every pair under `root` (a dataset folder or a folder of them), recognised by layout,
-// sorted by name. Throws std::runtime_error naming `root` when it holds none of `task`.
-std::vector<PairEntry> list_pairs(const std::string& root, Task task);
+// sorted by name. An entry without ground truth (Truth::optional only) has an empty
+// truth_path. Throws std::runtime_error naming `root` when it holds none of `task`.
+std::vector<PairEntry> list_pairs(const std::string& root, Task task, Truth truth = Truth::required);
 
 // The pair seen from its second camera, as a pair of the same form: the second image
 // becomes the reference, and both images and the second view's disparity are mirrored
@@ -58,7 +65,8 @@ std::vector<PairEntry> list_pairs(const std::string& root, Task task);
 std::optional<PairEntry> second_view(const PairEntry& entry);
 
 // Reads and decodes one pair, images and ground truth resized by `scale` (1 = as stored;
-// disparities and flow vectors are multiplied by it; see scaling.hpp for how). Throws
+// disparities and flow vectors are multiplied by it; see scaling.hpp for how); an entry
+// without truth_path gives the images alone (every ground-truth Mat empty). Throws
 // std::runtime_error naming the file and what is wrong.
 GroundTruthPair load_pair(const PairEntry& entry, Task task, double scale = 1.0);
 

@@ -97,8 +97,8 @@ bool list_flyingchairs(const fs::path& folder, const std::string& base, std::vec
 
 }  // namespace
 
-const Layout kSintel{"sintel", Task::flow, list_sintel, read_flow_pair};
-const Layout kMiddleburyFlow{"middlebury_flow", Task::flow, list_middlebury_flow, read_flow_pair};
-const Layout kFlyingChairs{"flyingchairs", Task::flow, list_flyingchairs, read_flow_pair};
+const Layout kSintel{"sintel", Task::flow, list_sintel, read_flow_pair, nullptr};
+const Layout kMiddleburyFlow{"middlebury_flow", Task::flow, list_middlebury_flow, read_flow_pair, nullptr};
+const Layout kFlyingChairs{"flyingchairs", Task::flow, list_flyingchairs, read_flow_pair, nullptr};
 
 }  // namespace matchboost::datasets

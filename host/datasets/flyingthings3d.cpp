@@ -40,6 +40,6 @@ GroundTruthPair read_flyingthings(const PairEntry& entry) {
 
 }  // namespace
 
-const Layout kFlyingThings3d{"flyingthings3d", Task::stereo, list_flyingthings, read_flyingthings};
+const Layout kFlyingThings3d{"flyingthings3d", Task::stereo, list_flyingthings, read_flyingthings, nullptr};
 
 }  // namespace matchboost::datasets

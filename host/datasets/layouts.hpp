@@ -1,7 +1,7 @@
 #pragma once
 // Inside host/datasets: one Layout per dataset layout, defined in the file of its family
-// (middlebury_stereo.cpp, kitti_stereo.cpp, flyingthings3d.cpp, flow_datasets.cpp,
-// change_datasets.cpp), and the readers they share. dataset.cpp walks folders with them
+// (middlebury_stereo.cpp, kitti_stereo.cpp, flyingthings3d.cpp, unlabelled_stereo.cpp,
+// flow_datasets.cpp, change_datasets.cpp), and the readers they share. dataset.cpp walks folders with them
 // and scales what they read.
 #include "host/datasets/dataset.hpp"
 #include "host/datasets/readers.hpp"
@@ -22,12 +22,16 @@ struct Layout {
   // `base` (one pair per folder) or `base` + "_" + an id, and returns true; else false.
   // Reads no pixels; throws std::runtime_error naming the file for a malformed side file.
   bool (*list)(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out);
-  // Reads a pair at its stored size: images, the task's ground truth, masks.
+  // Reads a pair with ground truth at its stored size: images, the task's ground truth,
+  // masks (dataset.cpp reads an entry without truth_path itself: the images alone).
   GroundTruthPair (*read)(const PairEntry& entry);
+  // As `list`, but also the folder's pairs without ground truth (their truth_path empty),
+  // for Truth::optional; nullptr where the layout has no pair without (`list` serves).
+  bool (*list_with_or_without_truth)(const fs::path& folder, const std::string& base, std::vector<PairEntry>& out);
 };
 
 extern const Layout kMiddlebury2006, kMiddleburyV2, kMiddlebury2001, kMiddlebury2014;
-extern const Layout kKitti2012, kKitti2015, kFlyingThings3d;
+extern const Layout kKitti2012, kKitti2015, kFlyingThings3d, kKittiRaw, kImagePairFolder;
 extern const Layout kSintel, kMiddleburyFlow, kFlyingChairs;
 extern const Layout kCdnet, kLevir, kSztaki, kOscd;
 

@@ -132,9 +132,9 @@ GroundTruthPair read_2014(const PairEntry& entry) {
 
 }  // namespace
 
-const Layout kMiddlebury2006{"middlebury2006", Task::stereo, list_2006, read_grey_truth};
-const Layout kMiddleburyV2{"middlebury_v2", Task::stereo, list_v2, read_v2};
-const Layout kMiddlebury2001{"middlebury2001", Task::stereo, list_2001, read_grey_truth};
-const Layout kMiddlebury2014{"middlebury2014", Task::stereo, list_2014, read_2014};
+const Layout kMiddlebury2006{"middlebury2006", Task::stereo, list_2006, read_grey_truth, nullptr};
+const Layout kMiddleburyV2{"middlebury_v2", Task::stereo, list_v2, read_v2, nullptr};
+const Layout kMiddlebury2001{"middlebury2001", Task::stereo, list_2001, read_grey_truth, nullptr};
+const Layout kMiddlebury2014{"middlebury2014", Task::stereo, list_2014, read_2014, nullptr};
 
 }  // namespace matchboost::datasets
