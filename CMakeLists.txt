@@ -141,6 +141,8 @@ add_executable(matchboost
   tools/score_table.cpp
   tools/stereo_scoring.cpp
   tools/cmd_train.cpp
+  tools/cmd_pseudo_labels.cpp
+  tools/pseudo_label_options.cpp
   tools/matching.cpp
 )
 target_link_libraries(matchboost PRIVATE matchboost_core)

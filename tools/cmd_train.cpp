@@ -11,6 +11,7 @@
 #include "tools/cli.hpp"
 #include "tools/commands.hpp"
 #include "tools/mode_option.hpp"
+#include "tools/pseudo_label_options.hpp"
 
 #include <unistd.h>
 
@@ -49,7 +50,12 @@ int run_train(std::span<char* const> args) {
                         "samples through the integral images, and keeps the best. Ctrl-C (SIGINT) or SIGTERM\n"
                         "stops after the current round with a checkpoint; the same command resumes.");
   parser.option("mode", "stereo|flow|change", "stereo", "what the classifier matches");
-  parser.option("data", "DIRS", "", "comma-separated dataset folders (any layout `matchboost eval` reads); required");
+  parser.option("data", "DIRS", "", "comma-separated dataset folders with ground truth (any layout `matchboost eval` reads)");
+  parser.option("unlabelled", "DIRS", "",
+                "stereo: comma-separated folders of pairs without ground truth (any layout `batch --dataset` reads;\n"
+                "ground truth there is never read), labelled by census + SGM where it is confident (see\n"
+                "`matchboost pseudo-labels`); alone or beside --data. One of the two is required");
+  add_pseudo_label_options(parser);
   parser.option("scale", "F", "1", "resize images and ground truth by this factor before training");
   parser.option("codebooks", "FILE", "",
                 "use these vocabularies (a `matchboost codebooks` file) instead of training them on the pairs");
@@ -112,7 +118,9 @@ int run_train(std::span<char* const> args) {
   if (out.empty()) throw cli::UsageError("train: --out MODEL is required");
   std::vector<std::string> folders = cli::split_commas(parser.get("data"));
   std::erase(folders, std::string());
-  if (folders.empty()) throw cli::UsageError("train: --data DIRS is required");
+  std::vector<std::string> unlabelled_folders = cli::split_commas(parser.get("unlabelled"));
+  std::erase(unlabelled_folders, std::string());
+  if (folders.empty() && unlabelled_folders.empty()) throw cli::UsageError("train: --data DIRS or --unlabelled DIRS is required");
   const double scale = parser.get_double("scale");
   if (!(scale > 0.0)) throw cli::UsageError("train: --scale must be positive");
   const int checkpoint_every = parser.get_int("checkpoint-every");
@@ -176,7 +184,14 @@ int run_train(std::span<char* const> args) {
   const bool second_views = parser.is_set("second-views");
   if (second_views && config.task != datasets::Task::stereo)
     throw cli::UsageError("train: --second-views is for --mode stereo");
-  config.data = parser.get("data") + " at scale " + parser.get("scale") + (second_views ? ", with second views" : "");
+  if (!unlabelled_folders.empty() && config.task != datasets::Task::stereo)
+    throw cli::UsageError("train: --unlabelled is for --mode stereo");
+  const training::PseudoLabelParams pseudo = pseudo_label_params(parser, scale);
+  std::string sources = parser.get("data");
+  if (!unlabelled_folders.empty())
+    sources += (folders.empty() ? "" : " and ") + ("unlabelled " + parser.get("unlabelled") + " pseudo-labelled by " +
+                                                  pseudo_label_text(pseudo));
+  config.data = sources + " at scale " + parser.get("scale") + (second_views ? ", with second views" : "");
   for (const std::string& folder : folders)
     for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task)) {
       pairs.push_back(datasets::load_pair(e, config.task, scale));
@@ -184,8 +199,23 @@ int run_train(std::span<char* const> args) {
       if (const std::optional<datasets::PairEntry> view = datasets::second_view(e))
         pairs.push_back(datasets::load_pair(*view, config.task, scale));
     }
-  std::printf("train: %zu %s pairs from %s (scale %s)\n", pairs.size(), parser.get("mode").c_str(),
-              parser.get("data").c_str(), parser.get("scale").c_str());
+  const std::size_t labelled_pairs = pairs.size();
+  for (const std::string& folder : unlabelled_folders)
+    for (datasets::PairEntry e : datasets::list_pairs(folder, config.task, datasets::Truth::optional)) {
+      e.truth_path.clear();  // never read: the labels are the teacher's alone
+      e.second_truth_path.clear();
+      e.extra_paths.clear();
+      datasets::GroundTruthPair pair = datasets::load_pair(e, config.task, scale);
+      pair.disparity = training::pseudo_labels(pair.first, pair.second, pseudo).disparity;
+      const int labelled = cv::countNonZero(pair.disparity == pair.disparity);  // NaN != NaN
+      std::printf("  pseudo-labels %-48s %5.1f %% of pixels (%.0f s)\n", e.name.c_str(),
+                  100.0 * labelled / static_cast<double>(pair.disparity.total()), seconds());
+      std::fflush(stdout);
+      pairs.push_back(std::move(pair));
+    }
+  std::printf("train: %zu %s pairs with ground truth from %s, %zu pseudo-labelled from %s (scale %s)\n", labelled_pairs,
+              parser.get("mode").c_str(), folders.empty() ? "-" : parser.get("data").c_str(), pairs.size() - labelled_pairs,
+              unlabelled_folders.empty() ? "-" : parser.get("unlabelled").c_str(), parser.get("scale").c_str());
   std::vector<codebook::Codebook> codebooks;
   if (!parser.get("codebooks").empty()) {
     codebooks = codebook::load_codebooks(parser.get("codebooks"));

@@ -15,6 +15,7 @@ int run_change(std::span<char* const> args);
 int run_random_model(std::span<char* const> args);
 int run_eval(std::span<char* const> args);
 int run_train(std::span<char* const> args);
+int run_pseudo_labels(std::span<char* const> args);
 int run_batch(std::span<char* const> args);
 int run_verify(std::span<char* const> args);
 

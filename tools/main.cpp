@@ -19,7 +19,9 @@ struct Subcommand {
 constexpr Subcommand kSubcommands[] = {
     {"bench", "measure each pipeline stage on the CPU reference and the Vulkan device", matchboost::tools::run_bench},
     {"codebooks", "train the four bag-of-words vocabularies by k-means on training images", matchboost::tools::run_codebooks},
-    {"train", "learn the matching classifier by boosting on pairs with ground truth", matchboost::tools::run_train},
+    {"train", "learn the matching classifier by boosting on pairs with ground truth or pseudo-labels", matchboost::tools::run_train},
+    {"pseudo-labels", "the pseudo ground truth of pairs without any (census + SGM, confident pixels), scored where truth exists",
+     matchboost::tools::run_pseudo_labels},
     {"stereo", "cost volume, disparity and validity of a rectified stereo pair", matchboost::tools::run_stereo},
     {"flow", "cost volume and winner-take-all optical flow of two frames", matchboost::tools::run_flow},
     {"change", "per-pixel change probability between two aligned images", matchboost::tools::run_change},

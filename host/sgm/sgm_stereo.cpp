@@ -30,23 +30,28 @@ cv::Mat grey_of(const cv::Mat& bgr) {
 
 }  // namespace
 
-cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
-                      const SgmParams& params, const vk::Context* device) {
+std::vector<std::uint16_t> sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
+                                          const SgmParams& params, const vk::Context* device) {
   const cv::Mat grey = grey_of(left_bgr);
   // Both the reference's bits (tests/sgm_test.cpp, tests/sgm_device_test.cpp).
-  const std::vector<std::uint16_t> aggregated =
-      device ? SgmDeviceKernel(*device).aggregate(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params)
-             : sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
-  const AggregatedVolume volume{grey.cols, grey.rows, disparities, d_min, aggregated};
+  return device ? SgmDeviceKernel(*device).aggregate(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params)
+                : sgm_aggregate_fast(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params);
+}
+
+cv::Mat sgm_disparity(const AggregatedVolume& volume) {
   cv::Mat disparity;
   cv::medianBlur(winner_take_all(volume), disparity, 3);
   disparity.setTo(std::numeric_limits<float>::quiet_NaN(), inverse_match_valid(volume) == 0);
   return disparity;
 }
 
-namespace {
+cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
+                      const SgmParams& params, const vk::Context* device) {
+  const std::vector<std::uint16_t> aggregated = sgm_aggregated(cost, left_bgr, disparities, params, device);
+  return sgm_disparity(AggregatedVolume{left_bgr.cols, left_bgr.rows, disparities, d_min, aggregated});
+}
 
-std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
+std::vector<std::uint8_t> census_cost_bytes(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
                                        const CensusWindow& window, const vk::Context* device) {
   if (left.size() != right.size()) throw std::invalid_argument("census: the images differ in size");
   const cv::Mat grey_left = grey_of(left), grey_right = grey_of(right);
@@ -58,17 +63,15 @@ std::vector<std::uint8_t> census_bytes(const cv::Mat& left, const cv::Mat& right
   return census_cost_volume(census_left, census_right, left.cols, left.rows, d_min, disparities);
 }
 
-}  // namespace
-
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity, const CensusWindow& window,
                              const SgmParams& params, const vk::Context* device) {
-  return sgm_disparity(census_bytes(left, right, 0, max_disparity + 1, window, device), left, 0, max_disparity + 1,
+  return sgm_disparity(census_cost_bytes(left, right, 0, max_disparity + 1, window, device), left, 0, max_disparity + 1,
                        params, device);
 }
 
 std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
                                const CensusWindow& window, const vk::Context* device) {
-  const std::vector<std::uint8_t> bytes = census_bytes(left, right, d_min, disparities, window, device);
+  const std::vector<std::uint8_t> bytes = census_cost_bytes(left, right, d_min, disparities, window, device);
   std::vector<float> cost(bytes.size());
   for (std::size_t i = 0; i < bytes.size(); ++i)
     cost[i] = bytes[i] == kCensusOutside ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(bytes[i]);

@@ -5,6 +5,7 @@
 // aggregated volume (the right view's winner at x - d within 1 px, inverse_match_valid).
 // With the census cost (kernels_ref/census.hpp) this is libSGM's recipe and the yardstick
 // a learned matching cost has to pass.
+#include "host/pipeline/disparity.hpp"
 #include "host/vk/context.hpp"
 #include "kernels_ref/census.hpp"
 #include "kernels_ref/sgm.hpp"
@@ -17,10 +18,17 @@
 
 namespace matchboost {
 
+// S of sgm_aggregate for `cost` over the CV_8UC3 left image, on `device` when one is
+// given (host/sgm/sgm_device.hpp), else on the fast CPU path: the same bits either way.
+std::vector<std::uint16_t> sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
+                                          const SgmParams& params, const vk::Context* device = nullptr);
+
+// The disparities of an aggregated volume: winner-take-all with sub-pixel refinement, a
+// 3 x 3 median, NaN where the left-right check fails. CV_32FC1.
+cv::Mat sgm_disparity(const AggregatedVolume& volume);
+
 // `cost` as sgm_aggregate takes it, for disparities d_min .. d_min + disparities - 1 of
-// the CV_8UC3 left image. CV_32FC1 disparities, NaN where the left-right check fails.
-// The aggregation runs on `device` when one is given (host/sgm/sgm_device.hpp), else on
-// the fast CPU path: the same bits either way.
+// the CV_8UC3 left image: sgm_aggregated, then the disparities of that volume.
 cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
                       const SgmParams& params, const vk::Context* device = nullptr);
 
@@ -30,6 +38,11 @@ cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bg
 cv::Mat census_sgm_disparity(const cv::Mat& left, const cv::Mat& right, int max_disparity,
                              const CensusWindow& window = {}, const SgmParams& params = {},
                              const vk::Context* device = nullptr);
+
+// The Hamming cost of the census of both grey images over d_min .. d_min + disparities - 1
+// (census_cost_volume's bytes; on `device` when one is given: the same bits).
+std::vector<std::uint8_t> census_cost_bytes(const cv::Mat& left, const cv::Mat& right, int d_min, int disparities,
+                                            const CensusWindow& window = {}, const vk::Context* device = nullptr);
 
 // The Hamming cost of census_sgm_disparity over d_min .. d_min + disparities - 1 as
 // floats, NaN where x - d leaves the right image (as the learned volume marks it), for
