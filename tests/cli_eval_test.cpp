@@ -134,5 +134,23 @@ TEST_F(EvalCommand, StereoScaleAndTruthPrintTheSameRows) {
   EXPECT_NE(log.find("frame10.png: a colour label image whose channels differ"), std::string::npos) << log;
 }
 
+// --score-full-size: matched at half size, scored at the stored size. Census through the
+// model's SGM (fusion 0) finds the half-size shift of 2 px, which scores right only when
+// brought back to 4 px: a bad-1 near 0 says it was.
+TEST_F(EvalCommand, StereoScoredAtFullSizeAfterMatchingAtHalf) {
+  std::string log;
+  ASSERT_EQ(run("eval --mode stereo --data " + file("stereo") + " --model " + file("model.mbm") +
+                    " --path cpu --no-crf --sgm-fusion 0 --scale 0.5 --score-full-size --baselines --json " + file("s.jsonl"),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("eval: [1/1] bull (middlebury2001, 64x40)"), std::string::npos) << log;
+  const std::string json = contents(file("s.jsonl"));
+  EXPECT_LT(json_value(json, "bull", "model_sgm", "bad1_all"), 0.15);
+  EXPECT_LT(json_value(json, "bull", "census_sgm", "bad1_all"), 0.15);  // at full size: its own
+  EXPECT_EQ(run("eval --mode flow --data " + file("flow") + " --model " + file("model.mbm") + " --score-full-size", &log), 2);
+  EXPECT_NE(log.find("eval: --score-full-size is for --mode stereo"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace matchboost

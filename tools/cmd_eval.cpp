@@ -42,6 +42,7 @@ struct EvalSettings {
   datasets::Task task = datasets::Task::stereo;
   std::string data, baseline_train;
   double scale = 1.0;
+  bool stereo_full_size = false;  // --score-full-size
   bool baselines = false;
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
   int flow_range = 8, flow_stride = 1;
@@ -52,12 +53,15 @@ struct EvalSettings {
 };
 
 
-int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
+// The range at the size of `pair` times `scale` (the matching size: 1 where the pair was
+// read at it).
+int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair,
+                       double scale) {
   if (s.max_disparity) return *s.max_disparity;
   if (entry.max_disparity > 0) return static_cast<int>(std::ceil(entry.max_disparity * s.scale));
   double lo = 0, hi = 0;
   cv::minMaxIdx(pair.disparity, &lo, &hi, nullptr, nullptr, datasets::finite_mask(pair.disparity));
-  return static_cast<int>(std::ceil(hi)) + kDisparityMargin;
+  return static_cast<int>(std::ceil(hi * scale)) + kDisparityMargin;
 }
 
 std::vector<ScoreColumn> columns(datasets::Task task) {
@@ -81,7 +85,8 @@ std::vector<double> flow_row(const cv::Mat& flow, const datasets::GroundTruthPai
 // Flow with the refinement is scored at the frames' full size, whatever the matching
 // scale: the ground truth is read at full size and the learned flow matched at --scale.
 bool scores_at_full_size(const EvalSettings& s) {
-  return s.task == datasets::Task::flow && s.regularisation.refine.has_value();
+  return (s.task == datasets::Task::flow && s.regularisation.refine.has_value()) ||
+         (s.task == datasets::Task::stereo && s.stereo_full_size);
 }
 
 // The colour-difference threshold of the change baseline, from the training pairs.
@@ -130,14 +135,22 @@ class Evaluation {
   const ScoreTable& table() const { return table_; }
 
  private:
+  // With --score-full-size the pair is at its stored size: the model matches it at
+  // --scale and its disparities are scored brought up to the truth's size; the baselines
+  // match the stored size, their own.
   void stereo(const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
-    const int d_max = pair_max_disparity(s_, entry, pair);
-    const MatchResult r = match_pair(matcher_, pair.first, pair.second, stereo_spec(0, d_max),
-                                     s_.regularisation);
+    const bool full = scores_at_full_size(s_);
+    const MatchFrames frames = frames_for_matching(pair.first, pair.second, full ? s_.scale : 1.0);
+    const int d_max = pair_max_disparity(s_, entry, pair, full ? s_.scale : 1.0);
+    const MatchResult r = match_pair(matcher_, frames.first, frames.second, stereo_spec(0, d_max), s_.regularisation);
     const StereoVolume volume{r.width, r.height, d_max + 1, 0, r.cost};
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
     const evaluation::StereoTruth truth{pair.disparity, pair.nonoccluded, pair.near_discontinuities};
-    add_model_rows(table_, pair.name, volume, truth, unary_ms);
+    const auto add = [&](const char* method, const cv::Mat& disparity, double ms) {
+      add_disparity_row(table_, pair.name, method, full ? datasets::scale_disparity(disparity, pair.first.size()) : disparity,
+                        truth, ms);
+    };
+    add_model_rows(table_, pair.name, volume, truth, unary_ms, full);
     if (r.crf) {
       // The planarity term's effect is the question the paper raises, so with planes on
       // the CRF also runs without them on the same volume ("model_crf_flat").
@@ -145,17 +158,16 @@ class Evaluation {
         CrfParams flat = *s_.regularisation.crf;
         flat.planarity = false;
         const auto start = Clock::now();
-        const StereoCrfResult f = regularise_stereo(volume, pair.first, r.valid, flat, matcher_.context());
-        add_disparity_row(table_, pair.name, "model_crf_flat", f.disparity, truth, unary_ms + elapsed_ms(start));
+        const StereoCrfResult f = regularise_stereo(volume, frames.first, r.valid, flat, matcher_.context());
+        add("model_crf_flat", f.disparity, unary_ms + elapsed_ms(start));
       }
       // The time of each: the unary's and the CRF's (with the left-right check, both views').
-      add_disparity_row(table_, pair.name, "model_crf", r.crf->disparity, truth, unary_ms + r.crf_ms);
-      if (s_.regularisation.left_right_check)
-        add_disparity_row(table_, pair.name, "model_crf_lrc", r.crf->left_right_checked, truth, unary_ms + r.crf_ms);
+      add("model_crf", r.crf->disparity, unary_ms + r.crf_ms);
+      if (s_.regularisation.left_right_check) add("model_crf_lrc", r.crf->left_right_checked, unary_ms + r.crf_ms);
     }
-    if (!r.sgm_disparity.empty())
-      add_disparity_row(table_, pair.name, "model_sgm", r.sgm_disparity, truth, unary_ms + r.sgm_ms);
-    if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, d_max, truth);
+    if (!r.sgm_disparity.empty()) add("model_sgm", r.sgm_disparity, unary_ms + r.sgm_ms);
+    const int baseline_d_max = full ? pair_max_disparity(s_, entry, pair, 1.0) : d_max;
+    if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, baseline_d_max, truth);
   }
 
   void flow(const datasets::GroundTruthPair& pair) {
@@ -234,6 +246,9 @@ int run_eval(std::span<char* const> args) {
   parser.option("scale", "F", "1",
                 "resize images and ground truth by F (disparities and flow times F); flow with the refinement:\n"
                 "the matching scale, scored at full size");
+  parser.flag("score-full-size",
+              "stereo: read the pairs at their stored size, match them at --scale and score the disparities brought\n"
+              "up to it (nearest, times 1 / --scale); the baselines match the stored size");
   parser.option("dis-preset", "ultrafast|fast|medium", "medium", "flow --baselines: DIS's preset");
   parser.flag("baselines", "also run and score the OpenCV baselines on the same pairs");
   parser.option("baseline-train", "DIR", "", "change --baselines: training pairs the colour-difference threshold is chosen on");
@@ -252,6 +267,8 @@ int run_eval(std::span<char* const> args) {
   s.data = parser.get("data");
   s.baseline_train = parser.get("baseline-train");
   s.scale = parser.get_double("scale");
+  s.stereo_full_size = parser.is_set("score-full-size");
+  if (s.stereo_full_size && s.task != datasets::Task::stereo) throw cli::UsageError("eval: --score-full-size is for --mode stereo");
   s.baselines = parser.is_set("baselines");
   s.flow_range = parser.get_int("flow-range");
   s.flow_stride = parser.get_int("flow-stride");

@@ -1,5 +1,6 @@
 #include "tools/stereo_scoring.hpp"
 
+#include "host/datasets/scaling.hpp"
 #include "host/evaluation/baselines.hpp"
 #include "host/evaluation/hole_filling.hpp"
 #include "host/sgm/sgm_stereo.hpp"
@@ -55,12 +56,13 @@ void add_disparity_row(ScoreTable& table, const std::string& pair, const std::st
 }
 
 void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume,
-                    const evaluation::StereoTruth& truth, double milliseconds) {
+                    const evaluation::StereoTruth& truth, double milliseconds, bool to_truth_size) {
   const cv::Mat disparity = winner_take_all(volume);
-  table.add(pair, "model", stereo_score_row(disparity, truth), milliseconds);
   cv::Mat checked = disparity.clone();
   checked.setTo(std::numeric_limits<float>::quiet_NaN(), inverse_match_valid(volume) == 0);
-  table.add(pair, "model_lrc", stereo_score_row(checked, truth), milliseconds);
+  const auto scored = [&](const cv::Mat& d) { return to_truth_size ? datasets::scale_disparity(d, truth.disparity.size()) : d; };
+  table.add(pair, "model", stereo_score_row(scored(disparity), truth), milliseconds);
+  table.add(pair, "model_lrc", stereo_score_row(scored(checked), truth), milliseconds);
 }
 
 void add_stereo_baseline_rows(ScoreTable& table, const std::string& pair, const cv::Mat& left, const cv::Mat& right,

@@ -24,9 +24,10 @@ std::vector<ScoreColumn> stereo_score_columns(bool masked_regions = true);
 std::vector<double> stereo_score_row(const cv::Mat& raw_disparity, const evaluation::StereoTruth& truth);
 
 // Adds the rows "model" (winner-take-all of the volume) and "model_lrc" (the same with
-// the pixels failing inverse matching as holes).
+// the pixels failing inverse matching as holes). With `to_truth_size`, a volume matched
+// smaller than the truth: both maps are brought up to its size first (scale_disparity).
 void add_model_rows(ScoreTable& table, const std::string& pair, const StereoVolume& volume,
-                    const evaluation::StereoTruth& truth, double milliseconds);
+                    const evaluation::StereoTruth& truth, double milliseconds, bool to_truth_size = false);
 
 // A row for any other disparity map (e.g. "model_crf", the regularised one).
 void add_disparity_row(ScoreTable& table, const std::string& pair, const std::string& method, const cv::Mat& disparity,
