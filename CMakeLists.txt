@@ -163,7 +163,7 @@ install(TARGETS matchboost
                         "^libpthread\\.so" "^libdl\\.so" "^librt\\.so"
   RUNTIME DESTINATION bin
   LIBRARY DESTINATION lib)
-install(FILES assets/codebooks-middlebury2006.mbcb assets/stereo-middlebury2006.mbmodel
+install(FILES assets/codebooks-middlebury2006.mbcb assets/stereo-middlebury2006.mbmodel assets/stereo-kitti-selfsupervised.mbmodel
               assets/flow-chairs-sintel-quarter.mbmodel assets/change-levir-cdnet.mbmodel
         DESTINATION share/matchboost)
 install(PROGRAMS scripts/check.sh DESTINATION .)

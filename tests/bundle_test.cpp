@@ -89,6 +89,7 @@ TEST_F(Bundle, IsAtMost40MiBAndHoldsTheProgramLibrariesModelsAndCheck) {
   EXPECT_LE(bytes, 40u << 20) << bytes << " bytes";
   for (const char* file : {"bin/matchboost", "check.sh", "README.txt", "lib/libvulkan.so.1", "lib/libpng16.so.16",
                            "share/matchboost/codebooks-middlebury2006.mbcb", "share/matchboost/stereo-middlebury2006.mbmodel",
+                           "share/matchboost/stereo-kitti-selfsupervised.mbmodel",
                            "share/matchboost/flow-chairs-sintel-quarter.mbmodel", "share/matchboost/change-levir-cdnet.mbmodel",
                            "share/matchboost/demo/aloeL.jpg", "share/matchboost/demo/aloeGT.png"})
     EXPECT_TRUE(fs::exists(root_ / file)) << file;

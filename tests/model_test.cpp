@@ -1,5 +1,6 @@
 #include "file_format_helpers.hpp"
 #include "host/model/model.hpp"
+#include "host/features/fine_channels.hpp"
 #include "host/model/random_model.hpp"
 #include "host/stumps/classifier.hpp"
 #include "temp_folder.hpp"
@@ -15,6 +16,7 @@
 #include <functional>
 #include <limits>
 #include <set>
+#include <utility>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -727,6 +729,21 @@ TEST(ModelRandom, RejectsBadParametersAndCodebooks) {
   EXPECT_THROW(random_model(books, p), std::invalid_argument);
   p.stumps = 0;
   EXPECT_EQ(random_model(random_test_codebooks(), p).stumps.size(), 0u);
+}
+
+// The two shipped stereo models load and carry the recipe docs/models.md gives for them,
+// the KITTI one trained on pseudo-labels alone.
+TEST(ShippedModels, StereoModelsRecordTheirRecipes) {
+  for (const auto& [name, data] :
+       {std::pair{"stereo-middlebury2006.mbmodel", "middlebury2006_third at scale 1"},
+        std::pair{"stereo-kitti-selfsupervised.mbmodel", "unlabelled ../shared/data/stereo/unlabelled pseudo-labelled by census 9x7 + "
+                                                         "SGM (P1 10, P2 120), pkr, top 50 %, d <= 191 at scale 1"}}) {
+    SCOPED_TRACE(name);
+    const Model model = load_model(std::string(MATCHBOOST_SOURCE_DIR) + "/assets/" + name);
+    EXPECT_EQ(model.stumps.size(), 1000u);
+    EXPECT_EQ(features::fine_channels_text(model.fine), "lab+census9x7");
+    EXPECT_NE(model.training_config.find(data), std::string::npos) << model.training_config;
+  }
 }
 
 }  // namespace
