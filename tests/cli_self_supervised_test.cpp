@@ -57,6 +57,16 @@ TEST_F(SelfSupervisedCommands, PseudoLabelsAreScoredWhereTheTruthIs) {
   EXPECT_NE(log.find("over the 1 pairs with truth"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(folder() / "labels" / "bull.png"));
 
+  // A model teaches instead: its cost fused with census through the model's SGM.
+  ASSERT_EQ(run("pseudo-labels --data " + file("stereo") + " --pseudo-max-disparity 12 --pseudo-teacher " + file("model.mbm"),
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("model.mbm fused 0.75 with census 9x7 + SGM (P1 40, P2 480), pkr, top 50 %, d <= 12"),
+            std::string::npos)
+      << log;
+  EXPECT_TRUE(std::regex_search(log, std::regex("\nbull +[0-9.]+ +[1-9][0-9.]* "))) << log;  // some pixels labelled
+
   EXPECT_EQ(run("pseudo-labels --data " + file("stereo") + " --pseudo-confidence pkrn", &log), 2);
   EXPECT_NE(log.find("--pseudo-confidence is pkr or lrd, got 'pkrn'"), std::string::npos) << log;
 }
@@ -74,6 +84,11 @@ TEST_F(SelfSupervisedCommands, TrainOnUnlabelledPairsNeverReadsTheirTruth) {
 
   EXPECT_EQ(run("train --mode flow --unlabelled " + file("rig") + " --out " + file("f.mbm"), &log), 2);
   EXPECT_NE(log.find("train: --unlabelled is for --mode stereo"), std::string::npos) << log;
+  EXPECT_EQ(run("train --mode stereo --data " + file("stereo") + " --pseudo-teacher " + file("model.mbm") + " --out " +
+                    file("f.mbm"),
+                &log),
+            2);
+  EXPECT_NE(log.find("train: --pseudo-teacher needs --unlabelled DIRS"), std::string::npos) << log;
   EXPECT_EQ(run("train --mode stereo --out " + file("f.mbm"), &log), 2);
   EXPECT_NE(log.find("train: --data DIRS or --unlabelled DIRS is required"), std::string::npos) << log;
 }

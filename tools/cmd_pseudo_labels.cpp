@@ -21,7 +21,7 @@ struct LabelScores {
   double consistent = 0, labelled = 0;  // of all pixels: passing the left-right check, kept
   double scored = 0;                    // of the labels: with truth
   double wrong_1 = NAN, wrong_3 = NAN;  // of the scored labels: |d - d_gt| > 1, > 3 px
-  double teacher_bad_3 = NAN;           // census + SGM alone where its left-right check passes
+  double teacher_bad_3 = NAN;           // the teacher alone where its left-right check passes
 };
 
 LabelScores score_labels(const training::PseudoLabels& labels, const datasets::GroundTruthPair& pair) {
@@ -60,12 +60,13 @@ LabelScores score_labels(const training::PseudoLabels& labels, const datasets::G
 int run_pseudo_labels(std::span<char* const> args) {
   cli::ArgParser parser("pseudo-labels",
                         "The pseudo ground truth `train --unlabelled` learns from, for every stereo pair of a folder\n"
-                        "(any layout, with or without ground truth): census + SGM's disparity where its left-right\n"
-                        "check passes and its confidence is among the highest --pseudo-keep of those pixels. Prints per\n"
-                        "pair the share of pixels that pass the check and that become labels and, where the pair has\n"
-                        "ground truth (non-occluded where the dataset marks it), the share of labels off by more than 1\n"
-                        "and 3 px, and census + SGM's own where its check passes; with --out, writes each pair's labels as a KITTI\n"
-                        "disparity PNG (0 = no label) named after the pair.");
+                        "(any layout, with or without ground truth): census + SGM's disparity (or a --pseudo-teacher\n"
+                        "model's, fused with census) where its left-right check passes and its confidence is among the\n"
+                        "highest --pseudo-keep of those pixels. Prints per pair the share of pixels that pass the check\n"
+                        "and that become labels and, where the pair has ground truth (non-occluded where the dataset\n"
+                        "marks it), the share of labels off by more than 1 and 3 px, and the teacher's own where its\n"
+                        "check passes; with --out, writes each pair's labels as a KITTI disparity PNG (0 = no label)\n"
+                        "named after the pair.");
   parser.option("data", "DIR", "", "folder of stereo pairs (required)");
   parser.option("scale", "F", "1", "resize the images (and the truth) by this factor first");
   add_pseudo_label_options(parser);
@@ -74,21 +75,21 @@ int run_pseudo_labels(std::span<char* const> args) {
   if (parser.get("data").empty()) throw cli::UsageError("pseudo-labels: --data DIR is required");
   const double scale = parser.get_double("scale");
   if (!(scale > 0.0)) throw cli::UsageError("pseudo-labels: --scale must be positive");
-  const training::PseudoLabelParams params = pseudo_label_params(parser, scale);
+  const PseudoLabeller labeller(parser, scale);
   const std::string out = parser.get("out");
   if (!out.empty()) std::filesystem::create_directories(out);
 
   const std::vector<datasets::PairEntry> entries =
       datasets::list_pairs(parser.get("data"), datasets::Task::stereo, datasets::Truth::optional);
   std::printf("pseudo-labels: %zu pairs in %s, %s\n", entries.size(), parser.get("data").c_str(),
-              pseudo_label_text(params).c_str());
+              labeller.description().c_str());
   std::printf("%-40s %10s %9s %9s %9s %9s %13s\n", "pair", "lr-check%", "labels%", "scored%", "wrong>1%", "wrong>3%",
               "teacher-bad3%");
   double sum_labelled = 0, sum_wrong_3 = 0, sum_teacher = 0;
   int with_truth = 0;
   for (const datasets::PairEntry& entry : entries) {
     const datasets::GroundTruthPair pair = datasets::load_pair(entry, datasets::Task::stereo, scale);
-    const training::PseudoLabels labels = training::pseudo_labels(pair.first, pair.second, params);
+    const training::PseudoLabels labels = labeller.label(pair.first, pair.second);
     const LabelScores s = score_labels(labels, pair);
     std::printf("%-40s %10.2f %9.2f %9.2f %9.2f %9.2f %13.2f\n", entry.name.c_str(), s.consistent, s.labelled, s.scored,
                 s.wrong_1, s.wrong_3, s.teacher_bad_3);
@@ -102,7 +103,7 @@ int run_pseudo_labels(std::span<char* const> args) {
   }
   std::printf("mean: labels %.2f %% of pixels", sum_labelled / static_cast<double>(entries.size()));
   if (with_truth > 0)
-    std::printf("; over the %d pairs with truth, %.2f %% of labels wrong by > 3 px (census + SGM where its check passes: %.2f %%)",
+    std::printf("; over the %d pairs with truth, %.2f %% of labels wrong by > 3 px (the teacher where its check passes: %.2f %%)",
                 with_truth, sum_wrong_3 / with_truth, sum_teacher / with_truth);
   std::printf("\n");
   return 0;

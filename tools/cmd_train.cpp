@@ -186,11 +186,13 @@ int run_train(std::span<char* const> args) {
     throw cli::UsageError("train: --second-views is for --mode stereo");
   if (!unlabelled_folders.empty() && config.task != datasets::Task::stereo)
     throw cli::UsageError("train: --unlabelled is for --mode stereo");
-  const training::PseudoLabelParams pseudo = pseudo_label_params(parser, scale);
+  std::optional<PseudoLabeller> labeller;
+  if (!unlabelled_folders.empty()) labeller.emplace(parser, scale);
+  else if (!parser.get("pseudo-teacher").empty()) throw cli::UsageError("train: --pseudo-teacher needs --unlabelled DIRS");
   std::string sources = parser.get("data");
-  if (!unlabelled_folders.empty())
+  if (labeller)
     sources += (folders.empty() ? "" : " and ") + ("unlabelled " + parser.get("unlabelled") + " pseudo-labelled by " +
-                                                  pseudo_label_text(pseudo));
+                                                  labeller->description());
   config.data = sources + " at scale " + parser.get("scale") + (second_views ? ", with second views" : "");
   for (const std::string& folder : folders)
     for (const datasets::PairEntry& e : datasets::list_pairs(folder, config.task)) {
@@ -206,7 +208,7 @@ int run_train(std::span<char* const> args) {
       e.second_truth_path.clear();
       e.extra_paths.clear();
       datasets::GroundTruthPair pair = datasets::load_pair(e, config.task, scale);
-      pair.disparity = training::pseudo_labels(pair.first, pair.second, pseudo).disparity;
+      pair.disparity = labeller->label(pair.first, pair.second).disparity;
       const int labelled = cv::countNonZero(pair.disparity == pair.disparity);  // NaN != NaN
       std::printf("  pseudo-labels %-48s %5.1f %% of pixels (%.0f s)\n", e.name.c_str(),
                   100.0 * labelled / static_cast<double>(pair.disparity.total()), seconds());

@@ -112,14 +112,20 @@ std::vector<std::uint8_t> sgm_cost_bytes(std::span<const float> normalised) {
   return out;
 }
 
-cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
-                            int disparities, const FusedSgmParams& params, const vk::Context* device) {
+std::vector<std::uint8_t> fused_sgm_cost(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right,
+                                         int d_min, int disparities, const FusedSgmParams& params,
+                                         const vk::Context* device) {
   if (!(params.learned_share >= 0.0f && params.learned_share <= 1.0f))
     throw std::invalid_argument("fused SGM: the learned cost's share must lie in [0, 1]");
-  const std::vector<float> fused = fuse_costs(normalise_cost(learned),
-                                              normalise_cost(census_cost(left, right, d_min, disparities, params.census, device)),
-                                              params.learned_share);
-  return sgm_disparity(sgm_cost_bytes(fused), left, d_min, disparities, params.penalties, device);
+  return sgm_cost_bytes(fuse_costs(normalise_cost(learned),
+                                   normalise_cost(census_cost(left, right, d_min, disparities, params.census, device)),
+                                   params.learned_share));
+}
+
+cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
+                            int disparities, const FusedSgmParams& params, const vk::Context* device) {
+  return sgm_disparity(fused_sgm_cost(learned, left, right, d_min, disparities, params, device), left, d_min, disparities,
+                       params.penalties, device);
 }
 
 }  // namespace matchboost

@@ -75,8 +75,13 @@ struct FusedSgmParams {
 };
 
 // `learned`: the classifier's volume of left and right (cost = -H, NaN outside) over
-// d_min .. d_min + disparities - 1. CV_32FC1 disparities, NaN where the left-right check
-// fails; census and the aggregation on `device` when one is given.
+// d_min .. d_min + disparities - 1, fused with census: the 8-bit cost SGM aggregates.
+std::vector<std::uint8_t> fused_sgm_cost(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right,
+                                         int d_min, int disparities, const FusedSgmParams& params,
+                                         const vk::Context* device = nullptr);
+
+// The same through SGM: CV_32FC1 disparities, NaN where the left-right check fails;
+// census and the aggregation on `device` when one is given.
 cv::Mat fused_sgm_disparity(std::span<const float> learned, const cv::Mat& left, const cv::Mat& right, int d_min,
                             int disparities, const FusedSgmParams& params, const vk::Context* device = nullptr);
 

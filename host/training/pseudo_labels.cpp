@@ -84,11 +84,17 @@ std::optional<Confidence> confidence_named(std::string_view name) {
 PseudoLabels pseudo_labels(const cv::Mat& left, const cv::Mat& right, const PseudoLabelParams& params,
                            const vk::Context* device) {
   if (params.max_disparity < 1) throw std::invalid_argument("pseudo-labels: the largest disparity must be at least 1");
+  return pseudo_labels_from_cost(census_cost_bytes(left, right, 0, params.max_disparity + 1, params.census, device), left,
+                                 params.penalties, params, device);
+}
+
+PseudoLabels pseudo_labels_from_cost(std::span<const std::uint8_t> cost, const cv::Mat& left, const SgmParams& penalties,
+                                     const PseudoLabelParams& params, const vk::Context* device) {
+  if (params.max_disparity < 1) throw std::invalid_argument("pseudo-labels: the largest disparity must be at least 1");
   if (!(params.keep_share > 0.0 && params.keep_share <= 1.0))
     throw std::invalid_argument("pseudo-labels: the share of pixels kept must lie in (0, 1]");
   const int disparities = params.max_disparity + 1;
-  const std::vector<std::uint16_t> aggregated = sgm_aggregated(
-      census_cost_bytes(left, right, 0, disparities, params.census, device), left, disparities, params.penalties, device);
+  const std::vector<std::uint16_t> aggregated = sgm_aggregated(cost, left, disparities, penalties, device);
   const AggregatedVolume volume{left.cols, left.rows, disparities, 0, aggregated};
 
   PseudoLabels labels;

@@ -3,7 +3,8 @@
 // for a new camera (self-supervised adaptation): a matcher that needs no training, census
 // + SGM (host/sgm/sgm_stereo.hpp, with its left-right check), labels the pixels it is
 // surest of, and training takes those labels as it takes ground truth (negatives drawn
-// around them as the paper draws them).
+// around them as the paper draws them). Any SGM cost can teach instead: a learned model's
+// cost fused with census (the adapted model relabelling, and training again).
 //
 // Confidence is read from SGM's aggregated volume S, two of the measures Hu & Mordohai
 // (PAMI 2012) found among the best:
@@ -23,7 +24,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <optional>
+#include <span>
 #include <string_view>
 
 namespace matchboost::training {
@@ -50,5 +53,11 @@ struct PseudoLabels {
 // same bits). std::invalid_argument for parameters out of range.
 PseudoLabels pseudo_labels(const cv::Mat& left, const cv::Mat& right, const PseudoLabelParams& params,
                            const vk::Context* device = nullptr);
+
+// The same with `cost` (8-bit, as sgm_aggregate takes it, over 0 .. params.max_disparity
+// of `left`) aggregated with `penalties` as the teacher; params.census and
+// params.penalties are not used.
+PseudoLabels pseudo_labels_from_cost(std::span<const std::uint8_t> cost, const cv::Mat& left, const SgmParams& penalties,
+                                     const PseudoLabelParams& params, const vk::Context* device = nullptr);
 
 }  // namespace matchboost::training
