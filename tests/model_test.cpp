@@ -16,6 +16,7 @@
 #include <functional>
 #include <limits>
 #include <set>
+#include <tuple>
 #include <utility>
 #include <stdexcept>
 #include <string>
@@ -732,15 +733,16 @@ TEST(ModelRandom, RejectsBadParametersAndCodebooks) {
 }
 
 // The two shipped stereo models load and carry the recipe docs/models.md gives for them,
-// the KITTI one trained on pseudo-labels alone.
+// the KITTI one trained on pseudo-labels alone (its second round, labelled by the first).
 TEST(ShippedModels, StereoModelsRecordTheirRecipes) {
-  for (const auto& [name, data] :
-       {std::pair{"stereo-middlebury2006.mbmodel", "middlebury2006_third at scale 1"},
-        std::pair{"stereo-kitti-selfsupervised.mbmodel", "unlabelled ../shared/data/stereo/unlabelled pseudo-labelled by census 9x7 + "
-                                                         "SGM (P1 10, P2 120), pkr, top 50 %, d <= 191 at scale 1"}}) {
+  for (const auto& [name, stumps, data] :
+       {std::tuple{"stereo-middlebury2006.mbmodel", 1000u, "middlebury2006_third at scale 1"},
+        std::tuple{"stereo-kitti-selfsupervised.mbmodel", 500u,
+                   "unlabelled ../shared/data/stereo/unlabelled pseudo-labelled by assets/stereo-kitti-selfsupervised.mbmodel "
+                   "fused 0.75 with census 9x7 + SGM (P1 40, P2 480), pkr, top 50 %, d <= 191 at scale 1"}}) {
     SCOPED_TRACE(name);
     const Model model = load_model(std::string(MATCHBOOST_SOURCE_DIR) + "/assets/" + name);
-    EXPECT_EQ(model.stumps.size(), 1000u);
+    EXPECT_EQ(model.stumps.size(), stumps);
     EXPECT_EQ(features::fine_channels_text(model.fine), "lab+census9x7");
     EXPECT_NE(model.training_config.find(data), std::string::npos) << model.training_config;
   }
