@@ -53,15 +53,14 @@ struct EvalSettings {
 };
 
 
-// The range at the size of `pair` times `scale` (the matching size: 1 where the pair was
-// read at it).
+// The range at `match_scale` of the stored size, for `pair` read at `pair_scale` of it.
 int pair_max_disparity(const EvalSettings& s, const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair,
-                       double scale) {
+                       double match_scale, double pair_scale) {
   if (s.max_disparity) return *s.max_disparity;
-  if (entry.max_disparity > 0) return static_cast<int>(std::ceil(entry.max_disparity * s.scale));
+  if (entry.max_disparity > 0) return static_cast<int>(std::ceil(entry.max_disparity * match_scale));
   double lo = 0, hi = 0;
   cv::minMaxIdx(pair.disparity, &lo, &hi, nullptr, nullptr, datasets::finite_mask(pair.disparity));
-  return static_cast<int>(std::ceil(hi * scale)) + kDisparityMargin;
+  return static_cast<int>(std::ceil(hi * match_scale / pair_scale)) + kDisparityMargin;
 }
 
 std::vector<ScoreColumn> columns(datasets::Task task) {
@@ -141,7 +140,8 @@ class Evaluation {
   void stereo(const datasets::PairEntry& entry, const datasets::GroundTruthPair& pair) {
     const bool full = scores_at_full_size(s_);
     const MatchFrames frames = frames_for_matching(pair.first, pair.second, full ? s_.scale : 1.0);
-    const int d_max = pair_max_disparity(s_, entry, pair, full ? s_.scale : 1.0);
+    const double pair_scale = full ? 1.0 : s_.scale;  // what load_pair read it at
+    const int d_max = pair_max_disparity(s_, entry, pair, s_.scale, pair_scale);
     const MatchResult r = match_pair(matcher_, frames.first, frames.second, stereo_spec(0, d_max), s_.regularisation);
     const StereoVolume volume{r.width, r.height, d_max + 1, 0, r.cost};
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
@@ -166,7 +166,7 @@ class Evaluation {
       if (s_.regularisation.left_right_check) add("model_crf_lrc", r.crf->left_right_checked, unary_ms + r.crf_ms);
     }
     if (!r.sgm_disparity.empty()) add("model_sgm", r.sgm_disparity, unary_ms + r.sgm_ms);
-    const int baseline_d_max = full ? pair_max_disparity(s_, entry, pair, 1.0) : d_max;
+    const int baseline_d_max = full ? pair_max_disparity(s_, entry, pair, 1.0, 1.0) : d_max;
     if (s_.baselines) add_stereo_baseline_rows(table_, pair.name, pair.first, pair.second, baseline_d_max, truth);
   }
 
