@@ -18,8 +18,8 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInfinite = std::numeric_limits<float>::infinity();
 
-// The measures of one pixel's aggregated costs `s` (d = 0 .. size - 1) whose least is at
-// `winner`; `right_least`: the right view's least cost at x - winner.
+// The two measures of one pixel's aggregated costs `s` (d = 0 .. size - 1) whose least is
+// at `winner`; LRD's `right_least`: the right view's least cost at x - winner.
 float peak_ratio(std::span<const std::uint16_t> s, int winner) {
   const int n = static_cast<int>(s.size());
   float second_minimum = kInfinite, largest = 0.0f;
@@ -69,6 +69,12 @@ cv::Mat confidence_map(const AggregatedVolume& v, const cv::Mat& teacher, Confid
   return confidence;
 }
 
+void check_params(const PseudoLabelParams& params) {
+  if (params.max_disparity < 1) throw std::invalid_argument("pseudo-labels: the largest disparity must be at least 1");
+  if (!(params.keep_share > 0.0 && params.keep_share <= 1.0))
+    throw std::invalid_argument("pseudo-labels: the share of pixels kept must lie in (0, 1]");
+}
+
 }  // namespace
 
 const char* confidence_name(Confidence measure) {
@@ -83,16 +89,14 @@ std::optional<Confidence> confidence_named(std::string_view name) {
 
 PseudoLabels pseudo_labels(const cv::Mat& left, const cv::Mat& right, const PseudoLabelParams& params,
                            const vk::Context* device) {
-  if (params.max_disparity < 1) throw std::invalid_argument("pseudo-labels: the largest disparity must be at least 1");
+  check_params(params);  // before the census volume is built
   return pseudo_labels_from_cost(census_cost_bytes(left, right, 0, params.max_disparity + 1, params.census, device), left,
                                  params.penalties, params, device);
 }
 
 PseudoLabels pseudo_labels_from_cost(std::span<const std::uint8_t> cost, const cv::Mat& left, const SgmParams& penalties,
                                      const PseudoLabelParams& params, const vk::Context* device) {
-  if (params.max_disparity < 1) throw std::invalid_argument("pseudo-labels: the largest disparity must be at least 1");
-  if (!(params.keep_share > 0.0 && params.keep_share <= 1.0))
-    throw std::invalid_argument("pseudo-labels: the share of pixels kept must lie in (0, 1]");
+  check_params(params);
   const int disparities = params.max_disparity + 1;
   const std::vector<std::uint16_t> aggregated = sgm_aggregated(cost, left, disparities, penalties, device);
   const AggregatedVolume volume{left.cols, left.rows, disparities, 0, aggregated};
