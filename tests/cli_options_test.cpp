@@ -92,12 +92,16 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --no-refine --crf --crf-iterations 1", 0, plain + kFlowCrf});
     cases.push_back({" --refine --scale 0.5", 0, kFlowRefined});
     cases.push_back({" --refine --no-refine", 2, {}, "--refine and --no-refine exclude each other"});
+    cases.push_back({" --flow-fusion 1 --crf --crf-iterations 1", 0, kFlowRefined + kFlowRefinedCrf});
+    cases.push_back({" --flow-fusion 0 --no-refine", 0, plain});
+    cases.push_back({" --flow-fusion 1.5", 2, {}, "--flow-fusion must lie in [0, 1]"});
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
   }
   if (mode == "change" && crf_options) cases.push_back({" --crf", 2, {}, "--crf is for --mode stereo or flow"});
   if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
   if (mode == "change" && crf_options) cases.push_back({" --refine", 2, {}, "--refine is for --mode flow"});
+  if (mode == "change" && crf_options) cases.push_back({" --flow-fusion 0.5", 2, {}, "--flow-fusion is for --mode flow"});
   return cases;
 }
 

@@ -53,6 +53,9 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                 "refinement (the default); writes flow.flo, flow.png (KITTI), preview.png at that size and the\n"
                 "learned flow as flow_coarse.flo, valid_coarse.png, preview_coarse.png (flow_crf_coarse.flo ...)");
     parser.flag("no-refine", which + "the learned flow only, at the matching scale (flow.flo, valid.png, preview.png)");
+    parser.option("flow-fusion", "L", number(FlowCensusFusion{}.learned_share),
+                  which + "the learned cost's share in the cost the flow is decided on (winner-take-all, inverse\n"
+                  "matching, CRF), the rest a 9 x 7 census cost over the same candidates (1: the learned cost alone)");
   }
   if (flow) return;
   const FusedSgmParams s;
@@ -103,6 +106,15 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
     } else if (parser.is_set("no-refine")) {
       regularisation.refine.reset();
     }
+  }
+  if (parser.has("flow-fusion")) {
+    const double share = parser.get_double("flow-fusion");
+    if (!(share >= 0.0 && share <= 1.0)) throw cli::UsageError("--flow-fusion must lie in [0, 1]");
+    if (task == Task::flow)
+      regularisation.census_fusion =
+          share < 1.0 ? std::optional(FlowCensusFusion{static_cast<float>(share), {}}) : std::nullopt;
+    else if (parser.is_set("flow-fusion"))
+      throw cli::UsageError(parser.command() + ": --flow-fusion is for --mode flow");
   }
   if (!parser.has("sgm")) return regularisation;
 

@@ -37,7 +37,7 @@ std::vector<std::string> every_output_name() {
   for (const Task task : {Task::stereo, Task::flow, Task::change})
     for (const std::optional<FlowRefinementParams>& refine : {std::optional<FlowRefinementParams>{}, std::optional{FlowRefinementParams{}}})
       for (const std::string& name :
-           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine}))
+           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine, std::nullopt}))
         if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
@@ -314,6 +314,17 @@ void add_refinement_settings(JsonObject& json, const Regularisation& regularisat
                              .str());
 }
 
+// Only when on: settings of runs from before census fusion keep their text (and are not redone).
+void add_census_fusion_settings(JsonObject& json, const Regularisation& regularisation) {
+  const std::optional<FlowCensusFusion>& fusion = regularisation.census_fusion;
+  if (!fusion) return;
+  json.add_raw("census_fusion", JsonObject()
+                                    .add_exact("learned_share", fusion->learned_share)
+                                    .add("census_width", fusion->census.width)
+                                    .add("census_height", fusion->census.height)
+                                    .str());
+}
+
 }  // namespace
 
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
@@ -331,6 +342,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
       .add_raw("crf", crf_settings_json(options.regularisation));
   add_sgm_settings(json, options.regularisation);
   add_refinement_settings(json, options.regularisation);
+  add_census_fusion_settings(json, options.regularisation);
   return json.str();
 }
 

@@ -55,12 +55,18 @@ void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, con
 
 void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const Regularisation& regularisation,
                  const vk::Context* device, const FramesAsRead& as_read) {
-  r.flow = flow_winner_take_all(r.cost, r.width, r.height, r.spec.candidates);
-  r.valid = flow_inverse_match_valid(r.cost, r.width, r.height, r.spec.candidates);
+  std::vector<float> fused;
+  if (regularisation.census_fusion) {
+    const auto start = std::chrono::steady_clock::now();
+    fused = fuse_flow_census(r.cost, first, second, r.spec.candidates, *regularisation.census_fusion);
+    r.fusion_ms = ms_since(start);
+  }
+  const std::span<const float> cost = regularisation.census_fusion ? std::span<const float>(fused) : r.cost;
+  r.flow = flow_winner_take_all(cost, r.width, r.height, r.spec.candidates);
+  r.valid = flow_inverse_match_valid(cost, r.width, r.height, r.spec.candidates);
   if (regularisation.crf) {
     const auto start = std::chrono::steady_clock::now();
-    const FlowCrfResult regularised =
-        regularise_flow(r.cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
+    const FlowCrfResult regularised = regularise_flow(cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
     r.crf = outcome_of(regularised.mean_field, device);
     r.crf->flow = regularised.flow;
     r.crf_ms = ms_since(start);
@@ -94,8 +100,8 @@ double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / 
 }  // namespace
 
 Regularisation default_regularisation(Task task) {
-  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt};
-  if (task == Task::flow) return {std::nullopt, false, std::nullopt, FlowRefinementParams{}};
+  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt, std::nullopt};
+  if (task == Task::flow) return {std::nullopt, false, std::nullopt, FlowRefinementParams{}, FlowCensusFusion{}};
   return {};
 }
 
@@ -134,6 +140,7 @@ void check_regularisation(Task task, const Regularisation& regularisation) {
   if (regularisation.crf && task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
   if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
   if (regularisation.refine && task != Task::flow) throw std::invalid_argument("the refinement is of flow");
+  if (regularisation.census_fusion && task != Task::flow) throw std::invalid_argument("census fusion is of flow's cost");
   if (regularisation.left_right_check && (!regularisation.crf || task != Task::stereo))
     throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
 }

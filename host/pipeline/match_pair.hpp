@@ -8,6 +8,7 @@
 //                         matcher_options(choose_compute_path({})));
 //   const MatchResult r = match_pair(matcher, left, right, stereo_spec(0, 63), {stereo_crf_defaults()});
 //   // r.cost, r.disparity, r.valid, r.crf.disparity, r.crf.confidence
+#include "host/flow/flow_census.hpp"
 #include "host/flow/flow_refinement.hpp"
 #include "host/pipeline/match_spec.hpp"
 #include "host/pipeline/matcher.hpp"
@@ -33,6 +34,9 @@ struct Regularisation {
   // Flow: the regularised (else winner-take-all) flow refined to the frames' size as read
   // (host/flow/flow_refinement.hpp).
   std::optional<FlowRefinementParams> refine;
+  // Flow: the learned cost fused with census (host/flow/flow_census.hpp) before the
+  // winner-take-all, inverse matching and the CRF; the volume kept is the learned one.
+  std::optional<FlowCensusFusion> census_fusion;
 };
 
 // What a mode gets when the user says nothing, for every command and the library alike:
@@ -41,9 +45,11 @@ struct Regularisation {
 // the CRF's bad-2 rate and below StereoSGBM's on each); flow none, though its CRF takes a third off the end-point error,
 // because its labels are the whole grid of vectors: (2 range + 1)^2 floats per pixel
 // for the marginals alone (1.9 GB for a Sintel frame at range 16), so it is asked for
-// (flow_crf_defaults), and the refinement to full resolution (FlowRefinementParams'
-// defaults), which is what users of flow want: a flow at the size of their frames;
-// change has no CRF.
+// (flow_crf_defaults), the learned cost fused with census (FlowCensusFusion's defaults: on
+// the Middlebury flow training sequences it takes a fifth off the refined flow's
+// end-point error, docs/models.md), and the refinement to full resolution
+// (FlowRefinementParams' defaults), which is what users of flow want: a flow at the size
+// of their frames; change has no CRF.
 Regularisation default_regularisation(Task task);
 
 // What the CRF gave (its marginals are not kept: pixels x labels floats).
@@ -74,6 +80,7 @@ struct MatchResult {
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
   double sgm_ms = 0.0;
   double refine_ms = 0.0;
+  double fusion_ms = 0.0;  // flow: the census cost and its fusion with the learned one
   bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
   float sgm_learned_share = 0.0f;  // the learned cost's share in SGM's cost (1: no census)
 
@@ -82,7 +89,7 @@ struct MatchResult {
 };
 
 // std::invalid_argument for a CRF on change, a left-right check without a CRF or outside
-// stereo, SGM outside stereo, or the refinement outside flow.
+// stereo, SGM outside stereo, or the refinement or census fusion outside flow.
 void check_regularisation(Task task, const Regularisation& regularisation);
 
 // The pair as read, before it was resized for matching; empty: the matched frames are

@@ -78,22 +78,26 @@ std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_
   return cost;
 }
 
-std::vector<float> normalise_cost(std::span<const float> cost) {
+CostScale cost_scale(std::span<const float> cost) {
   std::vector<float> finite;
   finite.reserve(cost.size());
   for (const float c : cost)
     if (std::isfinite(c)) finite.push_back(c);
-  std::vector<float> out(cost.size(), std::numeric_limits<float>::quiet_NaN());
-  if (finite.empty()) return out;
+  if (finite.empty()) return {};
   const auto order_statistic = [&](double q) {
     const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(finite.size() - 1));
     std::nth_element(finite.begin(), finite.begin() + k, finite.end());
     return finite[static_cast<std::size_t>(k)];
   };
   const float c0 = order_statistic(0.01), median = order_statistic(0.5);
-  const float s = median > c0 ? median - c0 : 1.0f;
+  return {c0, median > c0 ? median - c0 : 1.0f};
+}
+
+std::vector<float> normalise_cost(std::span<const float> cost) {
+  const CostScale scale = cost_scale(cost);
+  std::vector<float> out(cost.size(), std::numeric_limits<float>::quiet_NaN());
   for (std::size_t i = 0; i < cost.size(); ++i)
-    if (std::isfinite(cost[i])) out[i] = 1.0f - std::exp(-std::max(0.0f, cost[i] - c0) / s);
+    if (std::isfinite(cost[i])) out[i] = 1.0f - std::exp(-std::max(0.0f, cost[i] - scale.floor) / scale.spread);
   return out;
 }
 

@@ -56,6 +56,13 @@ std::vector<float> census_cost(const cv::Mat& left, const cv::Mat& right, int d_
 // are order statistics (element floor(q (n - 1)) of the sorted finite costs).
 std::vector<float> normalise_cost(std::span<const float> cost);
 
+// normalise_cost's c0 and s of a volume ({0, 1} when it has no finite cost).
+struct CostScale {
+  float floor = 0.0f;   // c0: the 1st percentile
+  float spread = 1.0f;  // s: the median minus c0, 1 where that is 0
+};
+CostScale cost_scale(std::span<const float> cost);
+
 // lambda * a + (1 - lambda) * b per element, both normalised; NaN where either is.
 std::vector<float> fuse_costs(std::span<const float> a, std::span<const float> b, float lambda);
 
