@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <string>
 #include <vector>
 
 namespace matchboost::tools {
@@ -96,6 +97,26 @@ struct EndToEndBenchOptions {
 // reference's) evaluated on the device's own integral images.
 std::vector<BenchRow> bench_end_to_end(const cv::Mat& left, const cv::Mat& right, const StackConfig& config,
                                        const EndToEndBenchOptions& options);
+
+struct FlowEndToEndBenchOptions {
+  std::string model_path;  // a flow model (the bench's default: the shipped one)
+  double scale = 0.25;     // the matching scale
+  int flow_range = 12;     // at the matching scale
+  bool crf = false;
+  std::string device;
+  bool validation = false;
+  std::vector<ComputePath> paths = {ComputePath::cpu};
+};
+
+// Optical flow end to end, as `matchboost flow` computes it: the frames resized to the
+// matching scale, both representation stacks, the cost volume over the flow candidates,
+// its fusion with census, the winner-take-all flow and inverse matching (with the CRF
+// when asked) and the refinement to the frames' size, on each path of `paths`. Rows give
+// the total and, in their JSON, each stage's ms. Throws unless the refined flow has the
+// frames' size and, on Vulkan, the volume equals the fast CPU path's on the device's
+// integral images.
+std::vector<BenchRow> bench_flow_end_to_end(const cv::Mat& first, const cv::Mat& second,
+                                            const FlowEndToEndBenchOptions& options);
 
 }  // namespace matchboost::tools
 

@@ -14,6 +14,8 @@
 #include "tools/commands.hpp"
 #include "tools/shipped_assets.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
@@ -31,6 +33,18 @@ cv::Rect crop_option(const cli::ArgParser& parser, const std::string& name, cv::
     throw cli::UsageError("bench: --" + name + " expects WxH, got '" + parser.get(name) + "'");
   const auto side = [](int asked, int image) { return asked == 0 ? image : std::min(asked, image); };
   return {0, 0, side(width, whole.width), side(height, whole.height)};
+}
+
+// The compute paths a comma-separated option names, at least one.
+std::vector<ComputePath> paths_option(const cli::ArgParser& parser, const std::string& name) {
+  std::vector<ComputePath> paths;
+  for (const std::string& path_name : cli::split_commas(parser.get(name))) {
+    const std::optional<ComputePath> path = compute_path_named(path_name);
+    if (!path) throw cli::UsageError("bench: --" + name + ": unknown path '" + path_name + "' (reference, cpu, vulkan)");
+    paths.push_back(*path);
+  }
+  if (paths.empty()) throw cli::UsageError("bench: --" + name + " names no path");
+  return paths;
 }
 
 }  // namespace
@@ -54,13 +68,17 @@ int run_bench(std::span<char* const> args) {
                         "            the winner-take-all disparity, through the reference, fast CPU and Vulkan paths;\n"
                         "  sgm       semi-global matching of the --cv-crop's census cost over --sgm-disparities:\n"
                         "            the aggregation on the reference, the fast CPU path and Vulkan (8-path updates/s),\n"
-                        "            and the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair.\n"
+                        "            and the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair;\n"
+                        "  flow_endtoend  optical flow as `matchboost flow` computes it, from the frames to the flow\n"
+                        "            refined to their size, per stage: resizing to --flow-scale, features, the volume\n"
+                        "            with --flow-model over --flow-range, census fusion, the winner-take-all and\n"
+                        "            inverse matching (--flow-crf: the CRF), the refinement; on --flow-paths.\n"
                         "Every device result is checked against the reference. The default pair is the full-size\n"
                         "Middlebury Aloe pair from Debian's opencv-doc (a bundle carries a copy).");
   parser.option("left", "PATH", demo_image("aloeL.jpg"), "left image");
   parser.option("right", "PATH", demo_image("aloeR.jpg"), "right image");
   parser.option("stages", "LIST", "integral,features,costvolume,endtoend",
-                "comma-separated stages to run (integral, features, costvolume, crf, endtoend, sgm)");
+                "comma-separated stages to run (integral, features, costvolume, crf, endtoend, sgm, flow_endtoend)");
   parser.option("channels", "N", "17", "integral: full-resolution channels (the paper's 17 average features)");
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
@@ -80,6 +98,13 @@ int run_bench(std::span<char* const> args) {
   parser.option("crf-iterations", "N", "3", "crf: timed mean-field iterations; the median is reported");
   parser.option("crf-flow-range", "R", "12", "crf: flow vectors up to R pixels a component (the shipped flow model's); 0: no flow row");
   parser.option("crf-flow-crop", "WxH", "256x109", "crf: top-left crop for the flow CRF (a quarter-size Sintel frame; 0x0 = whole images)");
+  parser.option("flow-first", "PATH", "", "flow_endtoend: frame t (default: --left resized to a Sintel frame's 1024 x 436)");
+  parser.option("flow-second", "PATH", "", "flow_endtoend: frame t+1 (default: --right resized alike)");
+  parser.option("flow-model", "FILE", shipped_asset("flow-chairs-sintel-quarter.mbmodel"), "flow_endtoend: the flow model");
+  parser.option("flow-scale", "F", "0.25", "flow_endtoend: the matching scale (the shipped model's)");
+  parser.option("flow-range", "R", "12", "flow_endtoend: the flow range at the matching scale (the shipped model's)");
+  parser.flag("flow-crf", "flow_endtoend: with the CRF over the candidate vectors");
+  parser.option("flow-paths", "LIST", "cpu", "flow_endtoend: the paths to run (cpu, vulkan, reference)");
   cli::add_device_option(parser);
   parser.flag("json", "print JSON Lines (one object per stage and path) instead of the table");
   parser.flag("validation", "enable the Vulkan validation layer; any message is an error");
@@ -93,7 +118,7 @@ int run_bench(std::span<char* const> args) {
   if (integral.channels < 1 || integral.grid_channels < 1 || integral.cell < 1 || integral.repeat < 1)
     throw cli::UsageError("bench: --channels, --grid-channels, --cell and --repeat must be positive");
   bool run_integral = false, run_features = false, run_cost_volume = false, run_crf = false, run_end_to_end = false,
-       run_sgm = false;
+       run_sgm = false, run_flow = false;
   for (const std::string& stage : cli::split_commas(parser.get("stages"))) {
     if (stage == "integral") run_integral = true;
     else if (stage == "features") run_features = true;
@@ -101,8 +126,10 @@ int run_bench(std::span<char* const> args) {
     else if (stage == "crf") run_crf = true;
     else if (stage == "endtoend") run_end_to_end = true;
     else if (stage == "sgm") run_sgm = true;
+    else if (stage == "flow_endtoend") run_flow = true;
     else if (!stage.empty())
-      throw cli::UsageError("bench: unknown stage '" + stage + "' (integral, features, costvolume, crf, endtoend, sgm)");
+      throw cli::UsageError("bench: unknown stage '" + stage +
+                            "' (integral, features, costvolume, crf, endtoend, sgm, flow_endtoend)");
   }
 
   const cv::Mat left = io::read_colour(parser.get("left")), right = io::read_colour(parser.get("right"));
@@ -142,13 +169,7 @@ int run_bench(std::span<char* const> args) {
   if (run_end_to_end) {
     EndToEndBenchOptions end_to_end{cost_volume.disparities, cost_volume.stumps, parser.get("device"),
                                     parser.is_set("validation")};
-    end_to_end.paths.clear();
-    for (const std::string& name : cli::split_commas(parser.get("endtoend-paths"))) {
-      const std::optional<ComputePath> path = compute_path_named(name);
-      if (!path) throw cli::UsageError("bench: --endtoend-paths: unknown path '" + name + "' (reference, cpu, vulkan)");
-      end_to_end.paths.push_back(*path);
-    }
-    if (end_to_end.paths.empty()) throw cli::UsageError("bench: --endtoend-paths names no path");
+    end_to_end.paths = paths_option(parser, "endtoend-paths");
     for (BenchRow& row : bench_end_to_end(left(crop).clone(), right(crop).clone(), config, end_to_end))
       rows.push_back(std::move(row));
   }
@@ -156,6 +177,32 @@ int run_bench(std::span<char* const> args) {
     const int disparities = parser.get_int("sgm-disparities");
     if (disparities < 1) throw cli::UsageError("bench: --sgm-disparities must be positive");
     for (BenchRow& row : bench_sgm(context, left(crop).clone(), right(crop).clone(), disparities)) rows.push_back(std::move(row));
+  }
+  if (run_flow) {
+    FlowEndToEndBenchOptions flow;
+    flow.model_path = parser.get("flow-model");
+    flow.scale = parser.get_double("flow-scale");
+    flow.flow_range = parser.get_int("flow-range");
+    flow.crf = parser.is_set("flow-crf");
+    flow.device = parser.get("device");
+    flow.validation = parser.is_set("validation");
+    flow.paths = paths_option(parser, "flow-paths");
+    if (!(flow.scale > 0.0 && flow.scale <= 1.0) || flow.flow_range < 0)
+      throw cli::UsageError("bench: --flow-scale must lie in (0, 1] and --flow-range must not be negative");
+    if (parser.get("flow-first").empty() != parser.get("flow-second").empty())
+      throw cli::UsageError("bench: --flow-first and --flow-second go together");
+    cv::Mat first, second;
+    if (parser.get("flow-first").empty()) {
+      const cv::Size sintel(1024, 436);
+      cv::resize(left, first, sintel, 0, 0, cv::INTER_AREA);
+      cv::resize(right, second, sintel, 0, 0, cv::INTER_AREA);
+    } else {
+      first = io::read_colour(parser.get("flow-first"));
+      second = io::read_colour(parser.get("flow-second"));
+      if (first.size() != second.size())
+        throw std::runtime_error(parser.get("flow-first") + " and " + parser.get("flow-second") + " differ in size");
+    }
+    for (BenchRow& row : bench_flow_end_to_end(first, second, flow)) rows.push_back(std::move(row));
   }
   if (const auto messages = context.take_validation_messages(); !messages.empty())
     throw std::runtime_error(std::to_string(messages.size()) + " Vulkan validation message(s); first: " + messages.front());
