@@ -174,6 +174,31 @@ TEST_F(MatchCommand, FlowIsRefinedToTheFramesSize) {
   EXPECT_FALSE(fs::exists(file("refined/valid.png")));
 }
 
+// A model that records its training scale and flow range is matched at them by default;
+// --scale and --flow-range given say otherwise.
+TEST_F(MatchCommand, FlowTakesTheModelsScaleAndRangeByDefault) {
+  model::Model recorded = model::load_model(file("model.mbm"));
+  recorded.training_config = "{\"trainer\":\"gentleboost\",\"task\":\"flow\",\"data\":\"frames at scale 0.5\","
+                             "\"flow_range\":2}";
+  model::save_model(file("recorded.mbm"), recorded);
+  const cv::Size half = datasets::scaled_size(cv::Size(kWidth, kHeight), 0.5);
+  std::string log;
+  ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("recorded.mbm") + " --out " +
+                    file("auto") + " --no-refine",
+                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("scale 0.5, the model's training scale"), std::string::npos) << log;
+  EXPECT_EQ(io::read_npy(file("auto/cost.npy")).shape,
+            (std::vector<std::size_t>{static_cast<std::size_t>(half.height), static_cast<std::size_t>(half.width), 5, 5}));
+  ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("recorded.mbm") + " --out " +
+                    file("given") + " --no-refine --scale 1 --flow-range 1",
+                &log),
+            0)
+      << log;
+  EXPECT_EQ(io::read_npy(file("given/cost.npy")).shape, (std::vector<std::size_t>{kHeight, kWidth, 3, 3}));
+}
+
 TEST_F(MatchCommand, FlowAndChangeWriteTheirOutputs) {
   std::string log;
   ASSERT_EQ(run("flow " + file("left.png") + " " + file("right.png") + " --model " + file("model.mbm") + " --out " +

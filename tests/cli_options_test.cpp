@@ -95,6 +95,9 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --flow-fusion 1 --crf --crf-iterations 1", 0, kFlowRefined + kFlowRefinedCrf});
     cases.push_back({" --flow-fusion 0 --no-refine", 0, plain});
     cases.push_back({" --flow-fusion 1.5", 2, {}, "--flow-fusion must lie in [0, 1]"});
+    cases.push_back({" --refine-smoothness 20 --refine-iterations 5", 0, kFlowRefined});
+    cases.push_back({" --refine-iterations 0", 2, {}, "--refine-iterations must be at least 1"});
+    cases.push_back({" --refine-smoothness 0", 2, {}, "--refine-smoothness must be positive"});
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
   }

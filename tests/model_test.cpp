@@ -2,6 +2,7 @@
 #include "host/model/model.hpp"
 #include "host/features/fine_channels.hpp"
 #include "host/model/random_model.hpp"
+#include "host/model/training_record.hpp"
 #include "host/stumps/classifier.hpp"
 #include "temp_folder.hpp"
 
@@ -746,6 +747,45 @@ TEST(ShippedModels, StereoModelsRecordTheirRecipes) {
     EXPECT_EQ(features::fine_channels_text(model.fine), "lab+census9x7");
     EXPECT_NE(model.training_config.find(data), std::string::npos) << model.training_config;
   }
+}
+
+TEST(TrainingRecord, ReadsTheTaskTheScaleAndTheFlowRange) {
+  Model model;
+  model.training_config =
+      "{\"trainer\":\"gentleboost\",\"task\":\"flow\",\"data\":\"a,b at scale 0.25, with second views\","
+      "\"seed\":1,\"flow_range\":12,\"cell\":4}";
+  TrainingRecord record = training_record(model);
+  EXPECT_EQ(record.task, datasets::Task::flow);
+  EXPECT_EQ(record.scale, 0.25);
+  EXPECT_EQ(record.flow_range, 12);
+
+  model.training_config = "{\"task\":\"stereo\",\"data\":\"x at scale 1\"}";  // no range recorded
+  record = training_record(model);
+  EXPECT_EQ(record.task, datasets::Task::stereo);
+  EXPECT_EQ(record.scale, 1.0);
+  EXPECT_FALSE(record.flow_range);
+
+  // Nothing, or nothing readable, is no record: the commands' own defaults apply.
+  for (const char* config : {"", "{\"generator\": \"random_model\", \"seed\": 7}",
+                             "{\"task\":\"tennis\",\"data\":\"x at scale -2\",\"flow_range\":-1}",
+                             "{\"data\":\"x at scale abc\",\"flow_range\":\"twelve\"}"}) {
+    SCOPED_TRACE(config);
+    model.training_config = config;
+    record = training_record(model);
+    EXPECT_FALSE(record.task);
+    EXPECT_FALSE(record.scale);
+    EXPECT_FALSE(record.flow_range);
+  }
+}
+
+// The shipped flow model says it was trained at quarter size over a range of 12: what
+// `flow`, `batch` and `eval` take by default.
+TEST(ShippedModels, TheFlowModelRecordsItsScaleAndRange) {
+  const TrainingRecord record =
+      training_record(load_model(std::string(MATCHBOOST_SOURCE_DIR) + "/assets/flow-chairs-sintel-quarter.mbmodel"));
+  EXPECT_EQ(record.task, datasets::Task::flow);
+  EXPECT_EQ(record.scale, 0.25);
+  EXPECT_EQ(record.flow_range, 12);
 }
 
 }  // namespace

@@ -92,13 +92,13 @@ int run_batch(std::span<char* const> args) {
   if ((parser.is_set("manifest") && manifest.empty()) || (parser.is_set("dataset") && dataset.empty()))
     throw cli::UsageError("batch: --manifest and --dataset need a path");
   required_option(parser, "batch", "mode", "stereo|flow|change");
-  options.spec = spec_from_options(parser, task_from_mode_option(parser));
+  const Task task = task_from_mode_option(parser);
   options.model_path = required_option(parser, "batch", "model", "FILE");
   options.out_dir = required_option(parser, "batch", "out", "DIR");
   options.output = output_files_from_options(parser);
-  options.regularisation = regularisation_from_options(parser, options.spec.task);
-  options.scale = parser.get_double("scale");
-  if (!(options.scale > 0.0) || !std::isfinite(options.scale)) throw cli::UsageError("batch: --scale must be positive");
+  options.regularisation = regularisation_from_options(parser, task);
+  if (parser.get("scale") != "auto" && !(parser.get_double("scale") > 0.0 && std::isfinite(parser.get_double("scale"))))
+    throw cli::UsageError("batch: --scale must be positive");  // before the model is read
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser, device_list(parser)), "batch");
   options.path = path.path;
   options.path_reason = path.reason;
@@ -121,6 +121,11 @@ int run_batch(std::span<char* const> args) {
   }
 
   try {
+    {  // the model's training scale and flow range are the defaults of --scale and --flow-range
+      const model::Model model = model::load_model(options.model_path);
+      options.spec = spec_from_options(parser, task, model);
+      options.scale = scale_from_options(parser, model);
+    }
     if (dataset.empty()) {
       options.pairs = batch::read_manifest(manifest);
     } else {
@@ -133,6 +138,8 @@ int run_batch(std::span<char* const> args) {
     std::fflush(stdout);
     const batch::BatchTotals totals = batch::run_batch(options);
     return std::min(totals.failed, kMostCountedFailures);
+  } catch (const cli::UsageError&) {
+    throw;  // bad options (the range), exit status 2
   } catch (const std::exception& e) {
     std::fflush(stdout);
     std::fprintf(stderr, "matchboost batch: stopped: %s\n", e.what());

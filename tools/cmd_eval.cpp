@@ -45,7 +45,7 @@ struct EvalSettings {
   bool stereo_full_size = false;  // --score-full-size
   bool baselines = false;
   std::optional<int> max_disparity;  // --max-disparity, else from the dataset
-  int flow_range = 8, flow_stride = 1;
+  MatchSpec flow;  // flow: the candidates
   evaluation::DisPreset dis_preset = evaluation::DisPreset::medium;
   // Stereo by default, flow with --crf: also score the regularised result; --crf-lrc its
   // left-right checked copy.
@@ -174,7 +174,7 @@ class Evaluation {
     // With the refinement the pair is at full size: match it at --scale, score every
     // flow at full size (the coarse ones upsampled).
     const MatchFrames frames = frames_for_matching(pair.first, pair.second, scores_at_full_size(s_) ? s_.scale : 1.0);
-    const MatchResult r = match_pair(matcher_, frames.first, frames.second, flow_spec(s_.flow_range, s_.flow_stride),
+    const MatchResult r = match_pair(matcher_, frames.first, frames.second, s_.flow,
                                      s_.regularisation, {}, frames.as_read);
     const auto at_truth = [&](const cv::Mat& flow) { return resize_flow(flow, pair.flow.size()); };
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
@@ -243,9 +243,9 @@ int run_eval(std::span<char* const> args) {
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");
-  parser.option("scale", "F", "1",
+  parser.option("scale", "F", "auto",
                 "resize images and ground truth by F (disparities and flow times F); flow with the refinement:\n"
-                "the matching scale, scored at full size");
+                "the matching scale, scored at full size; auto: the scale the model was trained at, else 1");
   parser.flag("score-full-size",
               "stereo: read the pairs at their stored size, match them at --scale and score the disparities brought\n"
               "up to it (nearest, times 1 / --scale); the baselines match the stored size");
@@ -256,8 +256,7 @@ int run_eval(std::span<char* const> args) {
   parser.option("max-disparity", "D", "auto",
                 "largest disparity at the --scale size; auto: the dataset's (middlebury_v2 info.txt, 2014 ndisp)\n"
                 "scaled, else ceil(largest ground truth) + 8");
-  parser.option("flow-range", "R", "8", "flow: largest flow component considered, pixels");
-  parser.option("flow-stride", "S", "1", "flow: spacing of the flow candidates, pixels");
+  add_flow_range_options(parser);
   parser.option("json", "FILE", "", "also write the rows as JSON Lines");
   add_regularisation_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
@@ -266,17 +265,15 @@ int run_eval(std::span<char* const> args) {
   s.task = task_from_mode_option(parser);
   s.data = parser.get("data");
   s.baseline_train = parser.get("baseline-train");
-  s.scale = parser.get_double("scale");
   s.stereo_full_size = parser.is_set("score-full-size");
   if (s.stereo_full_size && s.task != datasets::Task::stereo) throw cli::UsageError("eval: --score-full-size is for --mode stereo");
   s.baselines = parser.is_set("baselines");
-  s.flow_range = parser.get_int("flow-range");
-  s.flow_stride = parser.get_int("flow-stride");
   s.dis_preset = static_cast<evaluation::DisPreset>(parser.get_choice("dis-preset", {"ultrafast", "fast", "medium"}));
   if (s.data.empty()) throw cli::UsageError("eval: --data DIR is required");
   if (parser.get("model").empty()) throw cli::UsageError("eval: --model FILE is required");
-  if (s.scale <= 0.0) throw cli::UsageError("eval: --scale must be positive");
-  if (s.flow_range < 0 || s.flow_stride < 1) throw cli::UsageError("eval: --flow-range must be >= 0 and --flow-stride >= 1");
+  model::Model model = model::load_model(parser.get("model"));
+  s.scale = scale_from_options(parser, model);
+  if (s.task == datasets::Task::flow) s.flow = spec_from_options(parser, s.task, model);
   if (parser.get("max-disparity") != "auto") {
     s.max_disparity = parser.get_int("max-disparity");
     if (*s.max_disparity < 0) throw cli::UsageError("eval: --max-disparity must be >= 0");
@@ -286,7 +283,7 @@ int run_eval(std::span<char* const> args) {
   const std::vector<datasets::PairEntry> entries = datasets::list_pairs(s.data, s.task);
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser), "eval");
   const MatcherOptions options = matcher_options(path);
-  const Matcher matcher(model::load_model(parser.get("model")), options);
+  const Matcher matcher(std::move(model), options);
   std::printf("eval: %zu %s pairs in %s, model %s (%zu stumps), path %s, scale %g\n", entries.size(),
               parser.get("mode").c_str(), s.data.c_str(), parser.get("model").c_str(), matcher.model().stumps.size(),
               compute_path_name(options.path), s.scale);

@@ -68,7 +68,6 @@ int run_stereo(std::span<char* const> args) {
   parser.option("truth-scale", "K", "1", "disparity = --truth value / K, in pixels of the full-size images");
   add_regularisation_options(parser, Task::stereo);
   if (!parser.parse(args, std::cout)) return 0;
-  const MatchSpec spec = spec_from_options(parser, Task::stereo);
   const OutputFiles files = output_files_from_options(parser);
   const Regularisation regularisation = regularisation_from_options(parser, Task::stereo);
   const double truth_scale = parser.get_double("truth-scale");
@@ -76,18 +75,19 @@ int run_stereo(std::span<char* const> args) {
   // Read before the (long) matching, so that a bad file fails at once.
   const std::string truth_path = parser.get("truth");
   const cv::Mat truth_full = truth_path.empty() ? cv::Mat() : datasets::read_grey_disparity(truth_path, truth_scale);
-  return run_match_command(parser, spec, files, regularisation, [&](const MatchedPair& r) {
-    if (!truth_full.empty()) score_against_truth(r, spec, truth_full, truth_path);
+  return run_match_command(parser, Task::stereo, files, regularisation, [&](const MatchedPair& r) {
+    if (!truth_full.empty()) score_against_truth(r, r.result.spec, truth_full, truth_path);
   });
 }
 
 int run_flow(std::span<char* const> args) {
   cli::ArgParser parser("flow",
                         "Optical flow: the cost of every pixel x of the first frame against x + (fx, fy) of the\n"
-                        "second, for fx, fy in [-range, range] in steps of the stride at the --scale size (the\n"
-                        "shipped flow model: --scale 0.25 --flow-range 12), then the winner-take-all flow, with\n"
-                        "--crf regularised over the candidate vectors, then refined to the frames' full size\n"
-                        "(variational refinement, coarse to fine). Writes cost.npy (H, W, Dy, Dx), cost.json,\n"
+                        "second, for fx, fy in [-range, range] in steps of the stride at the --scale size (by\n"
+                        "default the model's own: the shipped flow model's quarter size and range 12), fused with\n"
+                        "a census cost (--flow-fusion), then the winner-take-all flow, with --crf regularised over\n"
+                        "the candidate vectors, then refined to the frames' full size (variational refinement,\n"
+                        "coarse to fine). Writes cost.npy (H, W, Dy, Dx), cost.json,\n"
                         "flow.flo (Middlebury), flow.png (KITTI) and preview.png at full size, and the learned\n"
                         "flow at the --scale size: flow_coarse.flo, valid_coarse.png (255 where the second\n"
                         "frame's best match agrees within one step), preview_coarse.png (with --crf also\n"
@@ -98,7 +98,7 @@ int run_flow(std::span<char* const> args) {
   add_regularisation_options(parser, Task::flow);
   if (!parser.parse(args, std::cout)) return 0;
   const Regularisation regularisation = regularisation_from_options(parser, Task::flow);
-  return run_match_command(parser, spec_from_options(parser, Task::flow), output_files_from_options(parser), regularisation);
+  return run_match_command(parser, Task::flow, output_files_from_options(parser), regularisation);
 }
 
 int run_change(std::span<char* const> args) {
@@ -109,7 +109,7 @@ int run_change(std::span<char* const> args) {
                         "(probability x 255) and preview.png.");
   add_pair_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, spec_from_options(parser, Task::change), output_files_from_options(parser), {});
+  return run_match_command(parser, Task::change, output_files_from_options(parser), {});
 }
 
 }  // namespace matchboost::tools

@@ -1,6 +1,7 @@
 #include "tools/matching.hpp"
 
 #include "host/datasets/scaling.hpp"
+#include "host/model/training_record.hpp"
 #include "host/io/image_file.hpp"
 
 #include <unistd.h>
@@ -14,6 +15,8 @@ namespace matchboost::tools {
 namespace {
 
 namespace fs = std::filesystem;
+
+constexpr int kDefaultFlowRange = 8;  // for a model that records no flow range
 
 class StageClock {
  public:
@@ -53,18 +56,24 @@ void add_stereo_range_options(cli::ArgParser& parser) {
 }
 
 void add_flow_range_options(cli::ArgParser& parser) {
-  parser.option("flow-range", "R", "8", "largest flow component considered, pixels");
+  parser.option("flow-range", "R", "auto",
+                "largest flow component considered, pixels at the --scale size; auto: the range the flow model\n"
+                "was trained with (the shipped one's 12), else " + std::to_string(kDefaultFlowRange));
   parser.option("flow-stride", "S", "1", "spacing of the flow candidates, pixels");
 }
 
-MatchSpec spec_from_options(const cli::ArgParser& parser, Task task) {
+MatchSpec spec_from_options(const cli::ArgParser& parser, Task task, const model::Model& model) {
   if (task == Task::stereo) {
     const int d_min = parser.get_int("min-disparity"), d_max = parser.get_int("max-disparity");
     if (d_max < d_min) throw cli::UsageError(parser.command() + ": --max-disparity is below --min-disparity");
     return stereo_spec(d_min, d_max);
   }
   if (task == Task::flow) {
-    const int range = parser.get_int("flow-range"), stride = parser.get_int("flow-stride");
+    const model::TrainingRecord record = model::training_record(model);
+    const int range = parser.get("flow-range") != "auto" ? parser.get_int("flow-range")
+                      : record.task == Task::flow && record.flow_range ? *record.flow_range
+                                                                        : kDefaultFlowRange;
+    const int stride = parser.get_int("flow-stride");
     if (range < 0 || stride < 1)
       throw cli::UsageError(parser.command() + ": --flow-range must be >= 0 and --flow-stride >= 1");
     return flow_spec(range, stride);
@@ -111,16 +120,26 @@ std::string required_option(const cli::ArgParser& parser, const std::string& com
 }
 
 void add_scale_option(cli::ArgParser& parser) {
-  parser.option("scale", "F", "1", "resize both images by F before matching (INTER_AREA when shrinking); outputs at that size");
+  parser.option("scale", "F", "auto",
+                "resize both images by F before matching (INTER_AREA when shrinking); auto: the scale the model\n"
+                "was trained at (the shipped flow model's 0.25), else 1");
 }
 
-int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputFiles& files,
+double scale_from_options(const cli::ArgParser& parser, const model::Model& model) {
+  if (parser.get("scale") == "auto") return model::training_record(model).scale.value_or(1.0);
+  const double scale = parser.get_double("scale");
+  if (!(scale > 0.0)) throw cli::UsageError(parser.command() + ": --scale must be positive (or auto)");
+  return scale;
+}
+
+int run_match_command(const cli::ArgParser& parser, Task task, const OutputFiles& files,
                       const Regularisation& regularisation, const std::function<void(const MatchedPair&)>& after) {
-  const std::string mode = datasets::task_name(spec.task);
+  const std::string mode = datasets::task_name(task);
   const std::string model_path = required_option(parser, mode, "model", "FILE");
   const std::string out_dir = required_option(parser, mode, "out", "DIR");
-  const double scale = parser.get_double("scale");
-  if (!(scale > 0.0)) throw cli::UsageError(mode + ": --scale must be positive");
+  model::Model model = model::load_model(model_path);
+  const MatchSpec spec = spec_from_options(parser, task, model);
+  const double scale = scale_from_options(parser, model);
   const std::string left_path = parser.positional_value(0), right_path = parser.positional_value(1);
   const PathChoice path = choose_and_announce_path(path_request_from_options(parser), mode);
   const MatcherOptions options = matcher_options(path);
@@ -136,7 +155,8 @@ int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const
   left = frames.first;
   right = frames.second;
   if (left.size() != full_size) std::printf("  scaled to %dx%d\n", left.cols, left.rows);
-  const Matcher matcher(model::load_model(model_path), options);
+  if (scale != 1.0 && parser.get("scale") == "auto") std::printf("  scale %g, the model's training scale\n", scale);
+  const Matcher matcher(std::move(model), options);
   check_candidates_fit(spec.candidates, left.cols, left.rows);  // as a batch does (a bad pair there)
   if (matcher.context()) std::printf("  device: %s\n", matcher.context()->info().describe().c_str());
   std::error_code error;

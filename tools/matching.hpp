@@ -3,6 +3,7 @@
 // model, output and evaluation-path options, the candidate ranges of each mode, and the
 // single-pair run (read the pair and the model, compute the volume, write the outputs).
 
+#include "host/model/model.hpp"
 #include "host/pipeline/match_pair.hpp"
 #include "host/pipeline/pair_outputs.hpp"
 #include "tools/cli.hpp"
@@ -23,8 +24,9 @@ void add_path_options(cli::ArgParser& parser);
 void add_stereo_range_options(cli::ArgParser& parser);
 void add_flow_range_options(cli::ArgParser& parser);
 
-// The spec of `task` from the range options (UsageError for a bad range).
-MatchSpec spec_from_options(const cli::ArgParser& parser, Task task);
+// The spec of `task` from the range options (UsageError for a bad range); --flow-range
+// auto is the range a flow model was trained with (model/training_record.hpp), else 8.
+MatchSpec spec_from_options(const cli::ArgParser& parser, Task task, const model::Model& model);
 // What --path and --device ask for (UsageError for an unknown path); `devices`, when
 // not empty, replaces --device's one selector (batch --devices).
 PathRequest path_request_from_options(const cli::ArgParser& parser, std::vector<std::string> devices = {});
@@ -37,8 +39,11 @@ OutputFiles output_files_from_options(const cli::ArgParser& parser);
 std::string required_option(const cli::ArgParser& parser, const std::string& command, const std::string& name,
                             const std::string& value_name);
 
-// --scale: resize both images before matching.
+// --scale: resize both images before matching; auto (the default) is the scale the model
+// was trained at, 1 where it does not say.
 void add_scale_option(cli::ArgParser& parser);
+// --scale's value (UsageError unless auto or positive).
+double scale_from_options(const cli::ArgParser& parser, const model::Model& model);
 
 // One matched pair, for what a command does after the standard outputs (scoring).
 struct MatchedPair {
@@ -48,11 +53,11 @@ struct MatchedPair {
   const MatchResult& result;
 };
 
-// `matchboost stereo|flow|change LEFT RIGHT`: reads the pair (resized by --scale) and
-// --model, computes the volume on the chosen path and derives the results with
+// `matchboost stereo|flow|change LEFT RIGHT`: reads --model and the pair (resized by
+// --scale), takes the spec of `task` from the range options, computes the volume on the chosen path and derives the results with
 // per-stage timings, writes every output into --out (as `files` say), then calls
 // `after` (if any).
-int run_match_command(const cli::ArgParser& parser, const MatchSpec& spec, const OutputFiles& files,
+int run_match_command(const cli::ArgParser& parser, Task task, const OutputFiles& files,
                       const Regularisation& regularisation, const std::function<void(const MatchedPair&)>& after = {});
 
 }  // namespace matchboost::tools

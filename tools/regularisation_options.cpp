@@ -53,6 +53,10 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                 "refinement (the default); writes flow.flo, flow.png (KITTI), preview.png at that size and the\n"
                 "learned flow as flow_coarse.flo, valid_coarse.png, preview_coarse.png (flow_crf_coarse.flo ...)");
     parser.flag("no-refine", which + "the learned flow only, at the matching scale (flow.flo, valid.png, preview.png)");
+    const FlowRefinementParams r;
+    parser.option("refine-smoothness", "A", number(r.alpha), which + "the refinement's smoothness weight (alpha)");
+    parser.option("refine-iterations", "N", std::to_string(r.fixed_point_iterations),
+                  which + "the refinement's fixed-point iterations at each scale");
     parser.option("flow-fusion", "L", number(FlowCensusFusion{}.learned_share),
                   which + "the learned cost's share in the cost the flow is decided on (winner-take-all, inverse\n"
                   "matching, CRF), the rest a 9 x 7 census cost over the same candidates (1: the learned cost alone)");
@@ -100,11 +104,17 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
   if (parser.has("refine")) {
     if (parser.is_set("refine") && parser.is_set("no-refine"))
       throw cli::UsageError("--refine and --no-refine exclude each other");
+    FlowRefinementParams refine;
+    refine.alpha = positive(parser, "refine-smoothness");
+    refine.fixed_point_iterations = parser.get_int("refine-iterations");
+    if (refine.fixed_point_iterations < 1) throw cli::UsageError("--refine-iterations must be at least 1");
     if (parser.is_set("refine")) {
       if (task != Task::flow) throw cli::UsageError(parser.command() + ": --refine is for --mode flow");
-      regularisation.refine = FlowRefinementParams{};
+      regularisation.refine = refine;
     } else if (parser.is_set("no-refine")) {
       regularisation.refine.reset();
+    } else if (regularisation.refine) {
+      regularisation.refine = refine;
     }
   }
   if (parser.has("flow-fusion")) {
