@@ -11,7 +11,7 @@
 #
 # Without --build-dir, configures and builds build-bundle/ (Release, no tests); with it,
 # bundles the program already built in DIR as it is. --out: where the bundle goes
-# (default dist/). Refuses a bundle over 40 MiB. Nothing half-made is left under the
+# (default dist/). Refuses a bundle over 48 MiB. Nothing half-made is left under the
 # final names: the folder and the tarball are made beside them and renamed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
   esac
   shift
 done
-limit_mib=40
+limit_mib=48
 demo=/usr/share/doc/opencv-doc/examples/data
 for f in aloeL.jpg aloeR.jpg aloeGT.png; do
   [ -r "$demo/$f" ] || { echo "bundle.sh: $demo/$f is missing (apt-get install opencv-doc, or scripts/install-deps.sh)" >&2; exit 1; }

@@ -1,5 +1,5 @@
 // The relocatable bundle (scripts/bundle.sh), made from this build and extracted from its
-// tarball: at most 40 MiB, every shared library resolved inside it but the C/C++ runtime,
+// tarball: at most 48 MiB, every shared library resolved inside it but the C/C++ runtime,
 // and the program, `verify`, a short `stereo` and `check.sh --quick` running in an empty
 // environment that names only this machine's Vulkan drivers.
 #include "host/datasets/synthetic_image.hpp"
@@ -82,15 +82,16 @@ class Bundle : public ::testing::Test {
   static inline std::string bundle_output_;
 };
 
-TEST_F(Bundle, IsAtMost40MiBAndHoldsTheProgramLibrariesModelsAndCheck) {
+TEST_F(Bundle, IsAtMost48MiBAndHoldsTheProgramLibrariesModelsAndCheck) {
   std::uintmax_t bytes = 0;
   for (const auto& entry : fs::recursive_directory_iterator(root_))
     if (entry.is_regular_file() && !entry.is_symlink()) bytes += entry.file_size();
-  EXPECT_LE(bytes, 40u << 20) << bytes << " bytes";
+  EXPECT_LE(bytes, 48u << 20) << bytes << " bytes";
   for (const char* file : {"bin/matchboost", "check.sh", "README.txt", "lib/libvulkan.so.1", "lib/libpng16.so.16",
                            "share/matchboost/codebooks-middlebury2006.mbcb", "share/matchboost/stereo-middlebury2006.mbmodel",
                            "share/matchboost/stereo-kitti-selfsupervised.mbmodel",
-                           "share/matchboost/flow-chairs-sintel-quarter.mbmodel", "share/matchboost/change-levir-cdnet.mbmodel",
+                           "share/matchboost/flow-chairs-sintel-quarter.mbmodel",
+                           "share/matchboost/flow-chairs-sintel-middlebury.mbmodel", "share/matchboost/change-levir-cdnet.mbmodel",
                            "share/matchboost/demo/aloeL.jpg", "share/matchboost/demo/aloeGT.png"})
     EXPECT_TRUE(fs::exists(root_ / file)) << file;
   for (const auto& entry : fs::directory_iterator(root_ / "lib"))

@@ -778,14 +778,23 @@ TEST(TrainingRecord, ReadsTheTaskTheScaleAndTheFlowRange) {
   }
 }
 
-// The shipped flow model says it was trained at quarter size over a range of 12: what
-// `flow`, `batch` and `eval` take by default.
-TEST(ShippedModels, TheFlowModelRecordsItsScaleAndRange) {
-  const TrainingRecord record =
-      training_record(load_model(std::string(MATCHBOOST_SOURCE_DIR) + "/assets/flow-chairs-sintel-quarter.mbmodel"));
-  EXPECT_EQ(record.task, datasets::Task::flow);
-  EXPECT_EQ(record.scale, 0.25);
-  EXPECT_EQ(record.flow_range, 12);
+// The shipped flow models say they were trained at quarter size over a range of 12: what
+// `flow`, `batch` and `eval` take by default. The paper-size one was trained on every
+// flow training set.
+TEST(ShippedModels, FlowModelsRecordTheirScaleRangeAndData) {
+  for (const auto& [name, stumps, data] :
+       {std::tuple{"flow-chairs-sintel-quarter.mbmodel", 500u, "flyingchairs,/work/shared/data/flow/train/sintel_final at scale 0.25"},
+        std::tuple{"flow-chairs-sintel-middlebury.mbmodel", 5000u,
+                   "flyingchairs,../shared/data/flow/train/sintel_final,../shared/data/flow/train/middlebury at scale 0.25"}}) {
+    SCOPED_TRACE(name);
+    const Model model = load_model(std::string(MATCHBOOST_SOURCE_DIR) + "/assets/" + name);
+    EXPECT_EQ(model.stumps.size(), stumps);
+    EXPECT_NE(model.training_config.find(data), std::string::npos) << model.training_config;
+    const TrainingRecord record = training_record(model);
+    EXPECT_EQ(record.task, datasets::Task::flow);
+    EXPECT_EQ(record.scale, 0.25);
+    EXPECT_EQ(record.flow_range, 12);
+  }
 }
 
 }  // namespace
