@@ -36,7 +36,7 @@ matchboost_cli_test(bench_json 0 "\"checked_against_reference\":true,\"stage\":\
 # Every path end to end on a small crop, each checked against the reference.
 matchboost_cli_test(bench_endtoend_json 0 "\"stage\":\"endtoend\",\"variant\":\"4 d x 20 stumps\",\"path\":\"reference\".*\"candidates_per_s\":.*\"stump_evals_per_s\":.*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"wta_ms\""
   bench --json --validation --stages endtoend --cv-crop 48x32 --cv-disparities 4 --cv-stumps 20 --words 8)
-matchboost_cli_test(bench_flow_endtoend_json 0 "\"stage\":\"flow_endtoend\",\"variant\":\"1024x436, 500 stumps, scale 0.125, range 2, CRF\",\"path\":\"cpu\".*\"matched_width\":128,\"matched_height\":55,\"candidates\":25.*\"fusion_ms\".*\"crf_ms\".*\"refine_ms\".*\"path\":\"vulkan\""
+matchboost_cli_test(bench_flow_endtoend_json 0 "\"stage\":\"flow_endtoend\",\"variant\":\"1024x436, 500 stumps, scale 0.125, range 2, CRF\",\"path\":\"cpu\".*\"matched_width\":128,\"matched_height\":55,\"candidates\":25.*\"fusion_ms\".*\"crf_ms\".*\"refine_ms\".*\"dis_ms\".*\"dis_fusion_ms\".*\"path\":\"vulkan\""
   bench --json --validation --stages flow_endtoend --flow-scale 0.125 --flow-range 2 --flow-crf --flow-paths cpu,vulkan)
 matchboost_cli_test(bench_sgm_json 0 "\"stage\":\"sgm\",\"variant\":\"12 d x 8 paths\",\"path\":\"reference\".*\"path\":\"cpu\".*\"path\":\"vulkan\".*\"kernel_ms\":.*\"bands\":1.*\"path_updates_per_s\":.*\"stage\":\"sgm_chain\".*\"path\":\"opencv_sgbm\""
   bench --json --stages sgm --cv-crop 64x48 --sgm-disparities 12)

@@ -246,9 +246,9 @@ TEST_F(BatchCommand, TwoDeviceWorkersWriteWhatOneWrites) {
   const std::string json_log = read_text(file("two/batch-logs/shard-0-of-1.jsonl"));
   EXPECT_NE(json_log.find("\"worker\":1"), std::string::npos) << json_log;
   EXPECT_TRUE(output_files(file("one")) == output_files(file("two")));
-  // The volume, its sidecar, the coarse flow's three files, the refined flow's three and
-  // done.json per pair.
-  EXPECT_EQ(output_files(file("two")).size(), 3u * 9u);
+  // The volume, its sidecar, the coarse flow's three files, the fused flow's three, the
+  // learned flow refined (and its preview), the fusion's choice and done.json per pair.
+  EXPECT_EQ(output_files(file("two")).size(), 3u * 12u);
 }
 
 // --dataset: the pairs of a Middlebury-2006-style folder (ThirdSize/<scene>/view1.png,
@@ -347,7 +347,7 @@ TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {
   std::map<std::string, std::string> batch_pair = output_files(file("batch/pair0"));
   EXPECT_NE(read_text(file("batch/pair0/done.json")).find("flow_crf_coarse.flo"), std::string::npos);
   batch_pair.erase("done.json");
-  EXPECT_EQ(batch_pair.size(), 10u);  // the eight refined flow outputs and the CRF's two
+  EXPECT_EQ(batch_pair.size(), 13u);  // the eleven refined and fused flow outputs and the CRF's two
   EXPECT_TRUE(batch_pair.count("flow_crf_coarse.flo") == 1 && batch_pair.count("preview_crf_coarse.png") == 1);
   // The sidecar names the images by the manifest's paths, which are the same files.
   batch_pair.erase("cost.json");

@@ -41,6 +41,8 @@ const std::set<std::string> kFlowCrf = {"flow_crf.flo", "preview_crf.png"};
 const std::set<std::string> kFlowRefined = {"cost.npy",       "cost.json", "flow_coarse.flo", "valid_coarse.png",
                                             "preview_coarse.png", "flow.flo", "flow.png",     "preview.png"};
 const std::set<std::string> kFlowRefinedCrf = {"flow_crf_coarse.flo", "preview_crf_coarse.png"};
+// Fused with DIS (the default with the refinement): the learned flow refined beside it.
+const std::set<std::string> kFlowDisFused = {"flow_learned.flo", "preview_learned.png", "fusion_choice.png"};
 const std::set<std::string> kChange = {"cost.npy", "cost.json", "change.png", "change_mask.png", "preview.png"};
 
 std::set<std::string> operator+(std::set<std::string> a, const std::set<std::string>& b) {
@@ -58,7 +60,7 @@ std::set<std::string> without(std::set<std::string> a, const std::string& name) 
 std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
   const std::set<std::string> plain = mode == "stereo" ? kStereo : mode == "flow" ? kFlow : kChange;
   const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf + kStereoSgm
-                                           : mode == "flow"  ? kFlowRefined
+                                           : mode == "flow"  ? kFlowRefined + kFlowDisFused
                                                              : plain;
   const std::string range = mode == "stereo" ? " --min-disparity -1 --max-disparity 4"  // beside the base's 0..6
                             : mode == "flow" ? " --flow-range 2 --flow-stride 2"
@@ -87,15 +89,18 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --sgm --no-sgm", 2, {}, "--sgm and --no-sgm exclude each other"});
   }
   if (mode == "flow") {
-    cases.push_back({" --crf --crf-iterations 1", 0, kFlowRefined + kFlowRefinedCrf});
+    cases.push_back({" --crf --crf-iterations 1", 0, by_default + kFlowRefinedCrf});
     cases.push_back({" --no-refine", 0, plain});
     cases.push_back({" --no-refine --crf --crf-iterations 1", 0, plain + kFlowCrf});
-    cases.push_back({" --refine --scale 0.5", 0, kFlowRefined});
+    cases.push_back({" --refine --scale 0.5", 0, by_default});
+    cases.push_back({" --no-dis-fusion", 0, kFlowRefined});
+    cases.push_back({" --dis-fusion --no-dis-fusion", 2, {}, "--dis-fusion and --no-dis-fusion exclude each other"});
+    cases.push_back({" --dis-fusion --no-refine", 2, {}, "--dis-fusion fuses the refined flow: it needs the refinement"});
     cases.push_back({" --refine --no-refine", 2, {}, "--refine and --no-refine exclude each other"});
-    cases.push_back({" --flow-fusion 1 --crf --crf-iterations 1", 0, kFlowRefined + kFlowRefinedCrf});
+    cases.push_back({" --flow-fusion 1 --crf --crf-iterations 1", 0, by_default + kFlowRefinedCrf});
     cases.push_back({" --flow-fusion 0 --no-refine", 0, plain});
     cases.push_back({" --flow-fusion 1.5", 2, {}, "--flow-fusion must lie in [0, 1]"});
-    cases.push_back({" --refine-smoothness 20 --refine-iterations 5", 0, kFlowRefined});
+    cases.push_back({" --refine-smoothness 20 --refine-iterations 5", 0, by_default});
     cases.push_back({" --refine-iterations 0", 2, {}, "--refine-iterations must be at least 1"});
     cases.push_back({" --refine-smoothness 0", 2, {}, "--refine-smoothness must be positive"});
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
@@ -105,6 +110,7 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
   if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
   if (mode == "change" && crf_options) cases.push_back({" --refine", 2, {}, "--refine is for --mode flow"});
   if (mode == "change" && crf_options) cases.push_back({" --flow-fusion 0.5", 2, {}, "--flow-fusion is for --mode flow"});
+  if (mode == "change" && crf_options) cases.push_back({" --dis-fusion", 2, {}, "--dis-fusion is for --mode flow"});
   return cases;
 }
 
@@ -211,12 +217,14 @@ TEST_F(CliOptions, EvalInEveryMode) {
       {"stereo", " --path cpu --device 0", "bull", 2, {}, "the cpu path runs on the CPU"},
       {"stereo", " --no-crf --sgm-p1 20 --sgm-p2 200 --sgm-fusion 0.5", "bull", 0, {"model", "model_lrc", "model_sgm"}},
       {"stereo", " --sgm-fusion 2", "bull", 2, {}, "--sgm-fusion must lie in [0, 1]"},
-      {"flow", "", "Shift", 0, {"model", "model_refined"}},
-      {"flow", " --path reference --flow-range 2", "Shift", 0, {"model", "model_refined"}},
-      {"flow", " --device lavapipe --flow-range 2", "Shift", 0, {"model", "model_refined"}},
-      {"flow", " --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf", "model_refined"}},
+      {"flow", "", "Shift", 0, {"model", "model_refined", "model_dis_fused"}},
+      {"flow", " --path reference --flow-range 2", "Shift", 0, {"model", "model_refined", "model_dis_fused"}},
+      {"flow", " --device lavapipe --flow-range 2", "Shift", 0, {"model", "model_refined", "model_dis_fused"}},
+      {"flow", " --no-dis-fusion --flow-range 2", "Shift", 0, {"model", "model_refined"}},
+      {"flow", " --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf", "model_refined", "model_dis_fused"}},
       {"flow", " --no-refine --crf --crf-iterations 1 --flow-range 2", "Shift", 0, {"model", "model_crf"}},
-      {"flow", " --baselines --scale 0.75 --flow-range 2", "Shift", 0, {"model", "model_refined", "dis", "farneback"}},
+      {"flow", " --baselines --scale 0.75 --flow-range 2", "Shift", 0,
+       {"model", "model_refined", "model_dis_fused", "dis", "farneback"}},
       {"flow", " --baselines --dis-preset fast --no-refine", "Shift", 0, {"model", "dis_fast", "farneback"}},
       {"flow", " --crf --crf-lrc", "Shift", 2, {}, "--crf-lrc is a stereo check"},
       {"flow", " --sgm", "Shift", 2, {}, "--sgm is for --mode stereo"},

@@ -103,12 +103,13 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
   const struct {
     MatchSpec spec;
     Regularisation regularisation;
-  } cases[] = {{stereo_spec(-1, 4), {CrfParams{}, true, FusedSgmParams{}, std::nullopt, std::nullopt}},
+  } cases[] = {{stereo_spec(-1, 4), {CrfParams{}, true, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt}},
                {stereo_spec(0, 3), {}},
                {flow_spec(2, 1), {}},
-               {flow_spec(2, 2), {flow_crf_defaults(), false, std::nullopt, std::nullopt, std::nullopt}},
+               {flow_spec(2, 2), {flow_crf_defaults(), false, std::nullopt, std::nullopt, std::nullopt, std::nullopt}},
                {flow_spec(2, 1), default_regularisation(Task::flow)},
-               {flow_spec(2, 1), {flow_crf_defaults(), false, std::nullopt, FlowRefinementParams{}, std::nullopt}},
+               {flow_spec(2, 1), {flow_crf_defaults(), false, std::nullopt, FlowRefinementParams{}, std::nullopt, std::nullopt}},
+               {flow_spec(2, 1), {std::nullopt, false, std::nullopt, FlowRefinementParams{}, std::nullopt, FlowProposalFusion{}}},
                {change_spec(), {}}};
   int n = 0;
   for (const auto& c : cases) {
@@ -127,21 +128,32 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
 
 TEST_F(MatchPair, ContradictoryRegularisationIsRefused) {
   const std::vector<float> change_cost(static_cast<std::size_t>(kWidth * kHeight), 0.0f);
-  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {CrfParams{}, false, std::nullopt, std::nullopt, std::nullopt}, nullptr),
+  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {CrfParams{}, false, std::nullopt, std::nullopt, std::nullopt, std::nullopt}, nullptr),
                std::invalid_argument);
-  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {std::nullopt, false, FusedSgmParams{}, std::nullopt, std::nullopt},
+  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {std::nullopt, false, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt},
                                    nullptr),
                std::invalid_argument);
   const std::vector<float> stereo_cost(static_cast<std::size_t>(kWidth * kHeight * 4), 0.0f);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_,
-                                   {std::nullopt, true, std::nullopt, std::nullopt, std::nullopt}, nullptr),
+                                   {std::nullopt, true, std::nullopt, std::nullopt, std::nullopt, std::nullopt}, nullptr),
                std::invalid_argument);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_,
-                                   {std::nullopt, false, std::nullopt, FlowRefinementParams{}, std::nullopt}, nullptr),
+                                   {std::nullopt, false, std::nullopt, FlowRefinementParams{}, std::nullopt, std::nullopt}, nullptr),
                std::invalid_argument);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 4), stereo_cost, left_, right_, {}, nullptr), std::invalid_argument);
+  Regularisation census_on_stereo;
+  census_on_stereo.census_fusion = FlowCensusFusion{};
+  EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_, census_on_stereo, nullptr),
+               std::invalid_argument);
+  Regularisation dis_without_refinement;
+  dis_without_refinement.dis_fusion = FlowProposalFusion{};
+  const std::vector<float> flow_cost(static_cast<std::size_t>(kWidth * kHeight * 9), 0.0f);
+  EXPECT_THROW(derive_match_result(flow_spec(1, 1), flow_cost, left_, right_, dis_without_refinement, nullptr),
+               std::invalid_argument);
   EXPECT_FALSE(default_regularisation(Task::flow).crf.has_value());
   EXPECT_TRUE(default_regularisation(Task::flow).refine.has_value());
+  EXPECT_TRUE(default_regularisation(Task::flow).census_fusion.has_value());
+  EXPECT_TRUE(default_regularisation(Task::flow).dis_fusion.has_value());
   EXPECT_FALSE(default_regularisation(Task::stereo).refine.has_value());
   EXPECT_FALSE(default_regularisation(Task::change).crf.has_value());
 }

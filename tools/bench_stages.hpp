@@ -111,7 +111,8 @@ struct FlowEndToEndBenchOptions {
 // Optical flow end to end, as `matchboost flow` computes it: the frames resized to the
 // matching scale, both representation stacks, the cost volume over the flow candidates,
 // its fusion with census, the winner-take-all flow and inverse matching (with the CRF
-// when asked) and the refinement to the frames' size, on each path of `paths`. Rows give
+// when asked), the refinement to the frames' size, DIS's flow and the fusion with it, on
+// each path of `paths`. Rows give
 // the total and, in their JSON, each stage's ms. Throws unless the refined flow has the
 // frames' size and, on Vulkan, the volume equals the fast CPU path's on the device's
 // integral images.

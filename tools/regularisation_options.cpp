@@ -53,6 +53,10 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                 "refinement (the default); writes flow.flo, flow.png (KITTI), preview.png at that size and the\n"
                 "learned flow as flow_coarse.flo, valid_coarse.png, preview_coarse.png (flow_crf_coarse.flo ...)");
     parser.flag("no-refine", which + "the learned flow only, at the matching scale (flow.flo, valid.png, preview.png)");
+    parser.flag("dis-fusion", which + "fuse the refined flow pixel by pixel with OpenCV's DIS (MEDIUM) flow, keeping the\n"
+                "vector of least warping error, and refine once more (the default); writes flow_learned.flo,\n"
+                "preview_learned.png (the learned flow refined) and fusion_choice.png (255: DIS's vector)");
+    parser.flag("no-dis-fusion", which + "no DIS fusion: flow.flo is the learned flow refined");
     const FlowRefinementParams r;
     parser.option("refine-smoothness", "A", number(r.alpha), which + "the refinement's smoothness weight (alpha)");
     parser.option("refine-iterations", "N", std::to_string(r.fixed_point_iterations),
@@ -115,6 +119,15 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
       regularisation.refine.reset();
     } else if (regularisation.refine) {
       regularisation.refine = refine;
+    }
+    if (parser.is_set("dis-fusion") && parser.is_set("no-dis-fusion"))
+      throw cli::UsageError("--dis-fusion and --no-dis-fusion exclude each other");
+    if (parser.is_set("dis-fusion")) {
+      if (task != Task::flow) throw cli::UsageError(parser.command() + ": --dis-fusion is for --mode flow");
+      if (!regularisation.refine) throw cli::UsageError("--dis-fusion fuses the refined flow: it needs the refinement");
+      regularisation.dis_fusion = FlowProposalFusion{};
+    } else if (parser.is_set("no-dis-fusion") || !regularisation.refine) {
+      regularisation.dis_fusion.reset();
     }
   }
   if (parser.has("flow-fusion")) {

@@ -37,7 +37,8 @@ std::vector<std::string> every_output_name() {
   for (const Task task : {Task::stereo, Task::flow, Task::change})
     for (const std::optional<FlowRefinementParams>& refine : {std::optional<FlowRefinementParams>{}, std::optional{FlowRefinementParams{}}})
       for (const std::string& name :
-           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine, std::nullopt}))
+           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine, std::nullopt,
+                                                                   refine ? std::optional{FlowProposalFusion{}} : std::nullopt}))
         if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
   return names;
 }
@@ -325,6 +326,19 @@ void add_census_fusion_settings(JsonObject& json, const Regularisation& regulari
                                     .str());
 }
 
+// Only when on, as census fusion.
+void add_dis_fusion_settings(JsonObject& json, const Regularisation& regularisation) {
+  const std::optional<FlowProposalFusion>& fusion = regularisation.dis_fusion;
+  if (!fusion) return;
+  json.add_raw("dis_fusion", JsonObject()
+                                 .add("window_radius", fusion->window_radius)
+                                 .add_exact("gradient_weight", fusion->gradient_weight)
+                                 .add("median", fusion->median)
+                                 .add_exact("alpha", fusion->refinement.alpha)
+                                 .add("fixed_point_iterations", fusion->refinement.fixed_point_iterations)
+                                 .str());
+}
+
 }  // namespace
 
 std::string pair_settings_json(const BatchOptions& options, const ManifestPair& pair, const std::string& model_hash) {
@@ -343,6 +357,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
   add_sgm_settings(json, options.regularisation);
   add_refinement_settings(json, options.regularisation);
   add_census_fusion_settings(json, options.regularisation);
+  add_dis_fusion_settings(json, options.regularisation);
   return json.str();
 }
 

@@ -100,6 +100,16 @@ cv::Mat refine_flow(const cv::Mat& coarse, const cv::Mat& coarse_valid, const cv
     sizes.push_back(s = {s.width / 2, s.height / 2});
   if (coarse.size() != first.size()) sizes.push_back(coarse.size());
 
+  const cv::Mat first_grey = grey(first), second_grey = grey(second);
+  for (auto size = sizes.rbegin(); size != sizes.rend(); ++size) {
+    flow = resize_flow(flow, *size);  // a copy, also at the coarse size: the refinement writes into it
+    refine_at_size(shrunk(first_grey, *size), shrunk(second_grey, *size), flow, params);
+  }
+  return flow;
+}
+
+void refine_at_size(const cv::Mat& first_grey, const cv::Mat& second_grey, cv::Mat& flow,
+                    const FlowRefinementParams& params) {
   const cv::Ptr<cv::VariationalRefinement> refinement = cv::VariationalRefinement::create();
   refinement->setAlpha(params.alpha);
   refinement->setDelta(params.delta);
@@ -107,12 +117,7 @@ cv::Mat refine_flow(const cv::Mat& coarse, const cv::Mat& coarse_valid, const cv
   refinement->setFixedPointIterations(params.fixed_point_iterations);
   refinement->setSorIterations(params.sor_iterations);
   refinement->setOmega(params.omega);
-  const cv::Mat first_grey = grey(first), second_grey = grey(second);
-  for (auto size = sizes.rbegin(); size != sizes.rend(); ++size) {
-    flow = resize_flow(flow, *size);  // a copy, also at the coarse size: calc writes into it
-    refinement->calc(shrunk(first_grey, *size), shrunk(second_grey, *size), flow);
-  }
-  return flow;
+  refinement->calc(first_grey, second_grey, flow);
 }
 
 }  // namespace matchboost

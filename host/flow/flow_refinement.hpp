@@ -47,4 +47,9 @@ cv::Mat resize_flow(const cv::Mat& flow, cv::Size size);
 cv::Mat refine_flow(const cv::Mat& coarse, const cv::Mat& coarse_valid, const cv::Mat& first, const cv::Mat& second,
                     const FlowRefinementParams& params = {});
 
+// One pass of the variational refinement at the flow's size: `flow` (CV_32FC2) refined in
+// place between the CV_8UC1 grey frames of its size.
+void refine_at_size(const cv::Mat& first_grey, const cv::Mat& second_grey, cv::Mat& flow,
+                    const FlowRefinementParams& params);
+
 }  // namespace matchboost

@@ -2,6 +2,7 @@
 
 #include "host/crf/flow_crf.hpp"
 #include "host/datasets/scaling.hpp"
+#include "host/evaluation/baselines.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/pipeline/disparity.hpp"
 #include "host/pipeline/volume_decisions.hpp"
@@ -55,13 +56,13 @@ void derive_sgm(MatchResult& r, const cv::Mat& first, const cv::Mat& second, con
 
 void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, const Regularisation& regularisation,
                  const vk::Context* device, const FramesAsRead& as_read) {
-  std::vector<float> fused;
+  std::vector<float> with_census;
   if (regularisation.census_fusion) {
     const auto start = std::chrono::steady_clock::now();
-    fused = fuse_flow_census(r.cost, first, second, r.spec.candidates, *regularisation.census_fusion);
+    with_census = fuse_flow_census(r.cost, first, second, r.spec.candidates, *regularisation.census_fusion);
     r.fusion_ms = ms_since(start);
   }
-  const std::span<const float> cost = regularisation.census_fusion ? std::span<const float>(fused) : r.cost;
+  const std::span<const float> cost = regularisation.census_fusion ? std::span<const float>(with_census) : r.cost;
   r.flow = flow_winner_take_all(cost, r.width, r.height, r.spec.candidates);
   r.valid = flow_inverse_match_valid(cost, r.width, r.height, r.spec.candidates);
   if (regularisation.crf) {
@@ -74,9 +75,20 @@ void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, co
   if (!regularisation.refine) return;
   const auto start = std::chrono::steady_clock::now();
   const bool resized = !as_read.first.empty();
-  r.refined_flow = refine_flow(r.crf ? r.crf->flow : r.flow, r.valid, resized ? as_read.first : first,
-                               resized ? as_read.second : second, *regularisation.refine);
+  const cv::Mat& first_as_read = resized ? as_read.first : first;
+  const cv::Mat& second_as_read = resized ? as_read.second : second;
+  r.refined_flow = refine_flow(r.crf ? r.crf->flow : r.flow, r.valid, first_as_read, second_as_read, *regularisation.refine);
   r.refine_ms = ms_since(start);
+  if (!regularisation.dis_fusion) return;
+  const auto dis_start = std::chrono::steady_clock::now();
+  r.dis_flow = evaluation::dis_flow(first_as_read, second_as_read, evaluation::DisPreset::medium);
+  r.dis_ms = ms_since(dis_start);
+  const auto fusion_start = std::chrono::steady_clock::now();
+  const cv::Mat proposals[] = {r.refined_flow, r.dis_flow};
+  FusedFlow with_dis = fuse_flow_proposals(first_as_read, second_as_read, proposals, *regularisation.dis_fusion);
+  r.fused_flow = std::move(with_dis.flow);
+  r.fusion_choice = std::move(with_dis.choice);
+  r.proposal_fusion_ms = ms_since(fusion_start);
 }
 
 // "; CRF (vulkan): 5 mean-field iterations in 800 ms (the first 320, then 120 each)".
@@ -100,8 +112,9 @@ double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / 
 }  // namespace
 
 Regularisation default_regularisation(Task task) {
-  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt, std::nullopt};
-  if (task == Task::flow) return {std::nullopt, false, std::nullopt, FlowRefinementParams{}, FlowCensusFusion{}};
+  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt};
+  if (task == Task::flow)
+    return {std::nullopt, false, std::nullopt, FlowRefinementParams{}, FlowCensusFusion{}, FlowProposalFusion{}};
   return {};
 }
 
@@ -125,6 +138,11 @@ std::string MatchResult::summary() const {
     std::snprintf(text, sizeof text, "; refined to %dx%d in %.0f ms", refined_flow.cols, refined_flow.rows, refine_ms);
     line += text;
   }
+  if (!fused_flow.empty()) {
+    std::snprintf(text, sizeof text, "; fused with DIS (%.0f ms), which %.1f%% of pixels took, in %.0f ms", dis_ms,
+                  percent_nonzero(fusion_choice), proposal_fusion_ms);
+    line += text;
+  }
   if (!crf) return line;
   line += crf_summary(*crf);
   if (!crf->left_right_checked.empty()) {
@@ -141,6 +159,8 @@ void check_regularisation(Task task, const Regularisation& regularisation) {
   if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
   if (regularisation.refine && task != Task::flow) throw std::invalid_argument("the refinement is of flow");
   if (regularisation.census_fusion && task != Task::flow) throw std::invalid_argument("census fusion is of flow's cost");
+  if (regularisation.dis_fusion && (task != Task::flow || !regularisation.refine))
+    throw std::invalid_argument("DIS fusion is of flow refined to full size: it needs flow and the refinement");
   if (regularisation.left_right_check && (!regularisation.crf || task != Task::stereo))
     throw std::invalid_argument("the left-right check is of stereo's CRF: it needs stereo and the CRF");
 }

@@ -9,6 +9,7 @@
 //   const MatchResult r = match_pair(matcher, left, right, stereo_spec(0, 63), {stereo_crf_defaults()});
 //   // r.cost, r.disparity, r.valid, r.crf.disparity, r.crf.confidence
 #include "host/flow/flow_census.hpp"
+#include "host/flow/flow_proposals.hpp"
 #include "host/flow/flow_refinement.hpp"
 #include "host/pipeline/match_spec.hpp"
 #include "host/pipeline/matcher.hpp"
@@ -37,6 +38,10 @@ struct Regularisation {
   // Flow: the learned cost fused with census (host/flow/flow_census.hpp) before the
   // winner-take-all, inverse matching and the CRF; the volume kept is the learned one.
   std::optional<FlowCensusFusion> census_fusion;
+  // Flow with the refinement: the refined flow fused, pixel by pixel, with OpenCV's DIS
+  // (MEDIUM) flow of the frames as read, then refined once more
+  // (host/flow/flow_proposals.hpp).
+  std::optional<FlowProposalFusion> dis_fusion;
 };
 
 // What a mode gets when the user says nothing, for every command and the library alike:
@@ -76,11 +81,16 @@ struct MatchResult {
   std::optional<CrfOutcome> crf;
   cv::Mat sgm_disparity;  // stereo with SGM: CV_32FC1, NaN where SGM's left-right check fails
   cv::Mat refined_flow;   // flow with refinement: CV_32FC2 at the size of the frames as read
+  cv::Mat dis_flow;       // flow with DIS fusion: DIS's flow of those frames
+  cv::Mat fused_flow;     // flow with DIS fusion: refined_flow and dis_flow fused, refined
+  cv::Mat fusion_choice;  // flow with DIS fusion: CV_8UC1, 0 where the learned vector was taken, 1 DIS's
   MatchTimings timings;   // features and volume (zero when the volume was given)
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
   double sgm_ms = 0.0;
   double refine_ms = 0.0;
   double fusion_ms = 0.0;  // flow: the census cost and its fusion with the learned one
+  double dis_ms = 0.0;     // flow with DIS fusion: DIS's flow, then the fusion and its refinement
+  double proposal_fusion_ms = 0.0;
   bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
   float sgm_learned_share = 0.0f;  // the learned cost's share in SGM's cost (1: no census)
 
@@ -89,7 +99,8 @@ struct MatchResult {
 };
 
 // std::invalid_argument for a CRF on change, a left-right check without a CRF or outside
-// stereo, SGM outside stereo, or the refinement or census fusion outside flow.
+// stereo, SGM outside stereo, the refinement or census fusion outside flow, or DIS fusion
+// without the refinement.
 void check_regularisation(Task task, const Regularisation& regularisation);
 
 // The pair as read, before it was resized for matching; empty: the matched frames are

@@ -88,11 +88,17 @@ void write_flow(const std::string& out, const MatchResult& r) {
     io::write_png(out + "/preview_crf" + coarse + ".png", io::colourise_flow(r.crf->flow, scale));
   }
   if (!refined) return;
-  io::write_flo(out + "/flow.flo", r.refined_flow);
-  io::write_kitti_flow(out + "/flow.png", r.refined_flow);
   // The colour scale of the coarse previews, in the full size's pixels.
-  io::write_png(out + "/preview.png",
-                io::colourise_flow(r.refined_flow, scale * static_cast<float>(r.refined_flow.cols) / static_cast<float>(r.width)));
+  const float full_scale = scale * static_cast<float>(r.refined_flow.cols) / static_cast<float>(r.width);
+  const bool fused = !r.fused_flow.empty();
+  const cv::Mat& flow = fused ? r.fused_flow : r.refined_flow;
+  io::write_flo(out + "/flow.flo", flow);
+  io::write_kitti_flow(out + "/flow.png", flow);
+  io::write_png(out + "/preview.png", io::colourise_flow(flow, full_scale));
+  if (!fused) return;
+  io::write_flo(out + "/flow_learned.flo", r.refined_flow);
+  io::write_png(out + "/preview_learned.png", io::colourise_flow(r.refined_flow, full_scale));
+  io::write_png(out + "/fusion_choice.png", cv::Mat(r.fusion_choice * 255));
 }
 
 void write_change(const std::string& out, const MatchResult& r) {
@@ -128,6 +134,7 @@ std::vector<std::string> pair_output_files(Task task, const OutputFiles& setting
       files.insert(files.end(), {"flow" + coarse + ".flo", "valid" + coarse + ".png", "preview" + coarse + ".png"});
       if (crf) files.insert(files.end(), {"flow_crf" + coarse + ".flo", "preview_crf" + coarse + ".png"});
       if (regularisation.refine) files.insert(files.end(), {"flow.flo", "flow.png", "preview.png"});
+      if (regularisation.dis_fusion) files.insert(files.end(), {"flow_learned.flo", "preview_learned.png", "fusion_choice.png"});
       break;
     }
     case Task::change: files.insert(files.end(), {"change.png", "change_mask.png", "preview.png"}); break;
