@@ -286,6 +286,21 @@ TEST_F(IoPreview, DisparityUsesTurboAndPaintsInvalidPixelsBlack) {
   EXPECT_THROW(colourise_disparity(disparity, 5.0f, 5.0f), std::invalid_argument);
 }
 
+TEST_F(IoPreview, ChangeIsRedOverTheSecondImageInGrey) {
+  const cv::Mat after(1, 3, CV_8UC3, cv::Scalar(200, 100, 50));
+  cv::Mat probability = (cv::Mat_<float>(1, 3) << 0.9f, 0.5f, 0.1f);
+  const cv::Mat overlay = overlay_change(after, probability);
+  ASSERT_EQ(overlay.type(), CV_8UC3);
+  cv::Mat grey;
+  cv::cvtColor(after, grey, cv::COLOR_BGR2GRAY);
+  const std::uint8_t g = grey.at<std::uint8_t>(0, 0);
+  EXPECT_EQ(overlay.at<cv::Vec3b>(0, 0), cv::Vec3b(g / 2, g / 2, g / 2 + 128));  // changed: half red
+  EXPECT_EQ(overlay.at<cv::Vec3b>(0, 1), cv::Vec3b(g, g, g));  // 0.5 is not more likely changed than not
+  EXPECT_EQ(overlay.at<cv::Vec3b>(0, 2), cv::Vec3b(g, g, g));
+  EXPECT_THROW(overlay_change(after, cv::Mat(1, 2, CV_32FC1, cv::Scalar(0))), std::invalid_argument);
+  EXPECT_THROW(overlay_change(grey, probability), std::invalid_argument);
+}
+
 TEST_F(IoPreview, FlowFollowsTheMiddleburyWheel) {
   cv::Mat flow(1, 8, CV_32FC2);
   flow.at<cv::Vec2f>(0, 0) = cv::Vec2f(2.0f, 0.0f);  // right, at the maximum: pure red

@@ -106,7 +106,8 @@ int run_change(std::span<char* const> args) {
                         "Change detection: the classifier on every pixel and the same pixel of the second image.\n"
                         "Boosting's response approximates half the log-odds of a match, so the change\n"
                         "probability is 1 / (1 + exp(2 H)). Writes cost.npy (H, W), cost.json, change.png\n"
-                        "(probability x 255) and preview.png.");
+                        "(probability x 255), change_mask.png (255 where P > 0.5) and preview.png (that change in red\n"
+                        "over the second image in grey).");
   add_pair_options(parser);
   if (!parser.parse(args, std::cout)) return 0;
   return run_match_command(parser, Task::change, output_files_from_options(parser), {});

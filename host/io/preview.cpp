@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -124,6 +125,22 @@ cv::Mat colourise_flow(const cv::Mat& flow_f32c2, float max_magnitude) {
     }
   }
   return colour;
+}
+
+cv::Mat overlay_change(const cv::Mat& after_bgr, const cv::Mat& change_probability) {
+  if (after_bgr.type() != CV_8UC3 || change_probability.type() != CV_32FC1 || after_bgr.size() != change_probability.size())
+    throw std::invalid_argument("overlay_change: needs a CV_8UC3 image and a CV_32FC1 probability of its size");
+  cv::Mat grey, out;
+  cv::cvtColor(after_bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  for (int y = 0; y < out.rows; ++y) {
+    const float* p = change_probability.ptr<float>(y);
+    cv::Vec3b* q = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.cols; ++x)
+      if (p[x] > 0.5f) q[x] = {static_cast<std::uint8_t>(q[x][0] / 2), static_cast<std::uint8_t>(q[x][1] / 2),
+                               static_cast<std::uint8_t>(q[x][2] / 2 + 128)};
+  }
+  return out;
 }
 
 }  // namespace matchboost::io

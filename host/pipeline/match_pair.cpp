@@ -3,6 +3,7 @@
 #include "host/crf/flow_crf.hpp"
 #include "host/datasets/scaling.hpp"
 #include "host/evaluation/baselines.hpp"
+#include "host/io/preview.hpp"
 #include "host/crf/stereo_crf.hpp"
 #include "host/pipeline/disparity.hpp"
 #include "host/pipeline/volume_decisions.hpp"
@@ -185,7 +186,10 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
       if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm, device);
       break;
     case Task::flow: derive_flow(r, first, second, regularisation, device, as_read); break;
-    case Task::change: r.change = change_probability(r.cost, r.width, r.height); break;
+    case Task::change:
+      r.change = change_probability(r.cost, r.width, r.height);
+      r.change_overlay = io::overlay_change(second, r.change);
+      break;
   }
   return r;
 }

@@ -78,6 +78,7 @@ struct MatchResult {
   cv::Mat disparity;      // stereo: CV_32FC1 winner-take-all with sub-pixel refinement
   cv::Mat flow;           // flow: CV_32FC2 winner-take-all, refined on the candidate grid
   cv::Mat change;         // change: CV_32FC1 probability of change, 1 / (1 + exp(2H))
+  cv::Mat change_overlay; // change: CV_8UC3, the change (P > 0.5) in red over the second image (io::overlay_change)
   std::optional<CrfOutcome> crf;
   cv::Mat sgm_disparity;  // stereo with SGM: CV_32FC1, NaN where SGM's left-right check fails
   cv::Mat refined_flow;   // flow with refinement: CV_32FC2 at the size of the frames as read

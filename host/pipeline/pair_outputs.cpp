@@ -107,9 +107,7 @@ void write_change(const std::string& out, const MatchResult& r) {
   io::write_png(out + "/change.png", change);
   // The operating point eval scores: more likely changed than not.
   io::write_png(out + "/change_mask.png", cv::Mat(r.change > 0.5f));
-  cv::Mat colour;
-  cv::applyColorMap(change, colour, cv::COLORMAP_INFERNO);
-  io::write_png(out + "/preview.png", colour);
+  io::write_png(out + "/preview.png", r.change_overlay);
 }
 
 }  // namespace
