@@ -56,7 +56,7 @@ matchboost_cli_test(batch_needs_manifest 2 "batch: give one of --manifest FILE a
 matchboost_cli_test(batch_manifest_and_dataset 2 "batch: give one of --manifest FILE and --dataset DIR"
   batch --manifest m --dataset d --mode stereo --model m --out o)
 matchboost_cli_test(batch_crf_lrc_needs_crf 2 "--crf-lrc checks the CRF's result: it needs the CRF on" batch --dataset d --mode stereo --model m --out o --no-crf --crf-lrc)
-matchboost_cli_test(batch_crf_needs_stereo 2 "batch: --crf is for --mode stereo or flow" batch --dataset d --mode change --model m --out o --crf)
+matchboost_cli_test(batch_crf_no_planes_for_change 2 "local planes are for stereo disparities, not change" batch --dataset d --mode change --model m --out o --crf --crf-planarity on)
 matchboost_cli_test(batch_bad_scale 2 "batch: --scale must be positive" batch --dataset d --mode stereo --model m --out o --scale 0)
 matchboost_cli_test(batch_bad_shard 2 "--shard expects K/N \\(e.g. 0/4\\), got '3'" batch --manifest m --mode stereo --model m --out o --shard 3)
 matchboost_cli_test(train_rectangle_help 0 "--rect-offset-cells N.*default: 8.*--rect-size-px N.*default: 24" train --help)

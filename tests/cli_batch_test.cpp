@@ -354,12 +354,13 @@ TEST_F(BatchCommand, FlowWithTheCrfWritesWhatTheFlowCommandWrites) {
   std::map<std::string, std::string> single = output_files(file("single"));
   single.erase("cost.json");
   EXPECT_TRUE(batch_pair == single);
-  EXPECT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " batch --manifest " + file("one.txt") + " --mode change" +
-                                " --model " + file("model.mbm") + " --crf --out " + file("change"),
+  // Change with the CRF writes its regularised map beside the classifier's.
+  ASSERT_EQ(exit_code(shell(std::string(MATCHBOOST_BINARY) + " batch --manifest " + file("one.txt") + " --mode change" +
+                                " --model " + file("model.mbm") + " --crf --crf-iterations 1 --out " + file("change"),
                             &log)),
-            2)
+            0)
       << log;
-  EXPECT_NE(log.find("--crf is for --mode stereo or flow"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(file("change/pair0/change_crf.png")) && fs::exists(file("change/pair0/change_crf_mask.png")));
 }
 
 // The command on the test device: every stage's row and pass (each check's failure is

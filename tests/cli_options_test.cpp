@@ -55,8 +55,8 @@ std::set<std::string> without(std::set<std::string> a, const std::string& name) 
 }
 
 // The option families every matching command takes, for `mode`, with the files a pair
-// gets (the regularisation's default included). `change` itself has no CRF options;
-// batch --mode change has them (for the other modes) and refuses --crf.
+// gets (the regularisation's default included). `change` itself has only the CRF's
+// options; batch --mode change has every mode's and refuses the other modes' ones.
 std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
   const std::set<std::string> plain = mode == "stereo" ? kStereo : mode == "flow" ? kFlow : kChange;
   const std::set<std::string> by_default = mode == "stereo" ? plain + kStereoCrf + kStereoSgm
@@ -106,7 +106,10 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
   }
-  if (mode == "change" && crf_options) cases.push_back({" --crf", 2, {}, "--crf is for --mode stereo or flow"});
+  if (mode == "change") {
+    cases.push_back({" --crf --crf-iterations 1", 0, by_default + std::set<std::string>{"change_crf.png", "change_crf_mask.png"}});
+    cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo disparities, not change"});
+  }
   if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
   if (mode == "change" && crf_options) cases.push_back({" --refine", 2, {}, "--refine is for --mode flow"});
   if (mode == "change" && crf_options) cases.push_back({" --flow-fusion 0.5", 2, {}, "--flow-fusion is for --mode flow"});
@@ -232,7 +235,8 @@ TEST_F(CliOptions, EvalInEveryMode) {
       {"change", " --path reference", "eval_p", 0, {"model"}},
       {"change", " --device lavapipe", "eval_p", 0, {"model"}},
       {"change", " --baselines --scale 0.75" + train, "eval_p", 0, {"model", "absdiff", "cva_otsu"}},
-      {"change", " --crf", "eval_p", 2, {}, "--crf is for --mode stereo or flow"},
+      {"change", " --crf --crf-iterations 1", "eval_p", 0, {"model", "model_crf"}},
+      {"change", " --crf --crf-weight 0", "eval_p", 2, {}, "--crf-weight must be positive"},
   };
   for (const EvalCase& c : cases) {
     SCOPED_TRACE(c.mode + c.options);

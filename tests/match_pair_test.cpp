@@ -128,8 +128,6 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
 
 TEST_F(MatchPair, ContradictoryRegularisationIsRefused) {
   const std::vector<float> change_cost(static_cast<std::size_t>(kWidth * kHeight), 0.0f);
-  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {CrfParams{}, false, std::nullopt, std::nullopt, std::nullopt, std::nullopt}, nullptr),
-               std::invalid_argument);
   EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {std::nullopt, false, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt},
                                    nullptr),
                std::invalid_argument);

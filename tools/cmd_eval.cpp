@@ -198,8 +198,10 @@ class Evaluation {
   }
 
   void change(const datasets::GroundTruthPair& pair, int threshold) {
-    const MatchResult r = match_pair(matcher_, pair.first, pair.second, change_spec(), {});
-    add_change(pair, "model", r.change > 0.5, r.timings.features_ms + r.timings.volume_ms);
+    const MatchResult r = match_pair(matcher_, pair.first, pair.second, change_spec(), s_.regularisation);
+    const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
+    add_change(pair, "model", r.change > 0.5, unary_ms);
+    if (r.crf) add_change(pair, "model_crf", r.crf->change > 0.5f, unary_ms + r.crf_ms);
     if (!s_.baselines) return;
     const auto start = Clock::now();
     const cv::Mat absdiff = evaluation::threshold_difference(evaluation::colour_difference(pair.first, pair.second), threshold);
@@ -243,7 +245,8 @@ int run_eval(std::span<char* const> args) {
                         "(--no-sgm leaves it out), and 'model_crf' (with planarity also 'model_crf_flat', the CRF\n"
                         "without planes; --no-crf leaves it out); --crf-lrc adds the CRF's left-right check\n"
                         "('model_crf_lrc', unconfirmed pixels as holes). Flow --crf adds the regularised flow\n"
-                        "('model_crf'; the CRF over the candidate vectors, no planes).");
+                        "('model_crf'; the CRF over the candidate vectors, no planes), change --crf the change map\n"
+                        "after the two-label CRF ('model_crf').");
   parser.option("mode", "stereo|flow|change", "stereo", "the problem");
   parser.option("data", "DIR", "", "dataset folder (required)");
   parser.option("model", "FILE", "", "classifier model (required)");

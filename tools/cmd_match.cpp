@@ -107,10 +107,13 @@ int run_change(std::span<char* const> args) {
                         "Boosting's response approximates half the log-odds of a match, so the change\n"
                         "probability is 1 / (1 + exp(2 H)). Writes cost.npy (H, W), cost.json, change.png\n"
                         "(probability x 255), change_mask.png (255 where P > 0.5) and preview.png (that change in red\n"
-                        "over the second image in grey).");
+                        "over the second image in grey); with --crf, the two-label CRF over the second image's\n"
+                        "colours, also change_crf.png and change_crf_mask.png (the preview then shows them).");
   add_pair_options(parser);
+  add_regularisation_options(parser, Task::change);
   if (!parser.parse(args, std::cout)) return 0;
-  return run_match_command(parser, Task::change, output_files_from_options(parser), {});
+  const Regularisation regularisation = regularisation_from_options(parser, Task::change);
+  return run_match_command(parser, Task::change, output_files_from_options(parser), regularisation);
 }
 
 }  // namespace matchboost::tools

@@ -1,5 +1,6 @@
 #include "tools/regularisation_options.hpp"
 
+#include "host/crf/change_crf.hpp"
 #include "host/crf/flow_crf.hpp"
 
 #include <sstream>
@@ -24,22 +25,25 @@ std::string number(float v) {
 
 void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task) {
   const CrfParams d;
-  const bool stereo = task == Task::stereo, flow = task == Task::flow;
+  const bool stereo = task == Task::stereo, flow = task == Task::flow, change = task == Task::change;
   const std::string outputs = flow     ? "flow_crf.flo, preview_crf.png"
                               : stereo ? "disparity_crf.pfm, confidence.png, preview_crf.png"
+                              : change ? "change_crf.png, change_crf_mask.png"
                                        : "stereo: disparity_crf.pfm, confidence.png, preview_crf.png; "
-                                         "flow: flow_crf.flo, preview_crf.png";
-  const std::string when = stereo ? " (the default)" : flow ? "" : " (the default for stereo)";
+                                         "flow: flow_crf.flo, preview_crf.png; change: change_crf.png, change_crf_mask.png";
+  const std::string when = stereo ? " (the default)" : flow || change ? "" : " (the default for stereo)";
   parser.flag("crf", "regularise with the fully connected CRF" + when + "; writes " + outputs);
   parser.flag("no-crf", std::string("no regularisation") +
-                            (flow ? " (the default)" : stereo ? "" : " (the default for flow and change)"));
+                            (flow || change ? " (the default)" : stereo ? "" : " (the default for flow and change)"));
   parser.option("crf-sigma-app", "S", number(d.sigma_app), "CRF colour kernel width, 8-bit units");
   parser.option("crf-sigma-loc", "S", number(d.sigma_loc), "CRF spatial kernel width, pixels");
-  parser.option("crf-sigma-pln", "S", number(d.sigma_pln),
-                "CRF label-compatibility width: disparities (stereo), grid steps (flow)");
+  parser.option("crf-sigma-pln", "S", "auto",
+                "CRF label-compatibility width: disparities (stereo), grid steps (flow), labels (change); auto: " +
+                    number(d.sigma_pln) + ", for change " + number(change_crf_defaults().sigma_pln));
   parser.option("crf-weight", "W", "auto",
                 "CRF pairwise weight, in unary energy units (unary = 2 x cost); auto: " + number(d.weight) +
-                    " for stereo, " + number(flow_crf_defaults().weight) + " for flow");
+                    " for stereo, " + number(flow_crf_defaults().weight) + " for flow, " +
+                    number(change_crf_defaults().weight) + " for change");
   parser.option("crf-iterations", "N", std::to_string(d.iterations),
                 "CRF mean-field iterations at most (stops earlier once marginals move < " + number(d.convergence) + ")");
   parser.option("crf-planarity", "on|off", d.planarity ? "on" : "off",
@@ -47,6 +51,7 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                 "disparity (off: plain Gaussian compatibility); see docs/models.md for the measured effect");
   parser.flag("crf-lrc", "stereo: also regularise the right view and keep the CRF disparities its CRF confirms\n"
               "within 1 px (left-right check; twice the CRF's time)");
+  if (change) return;
   if (!stereo) {
     const std::string which = flow ? "" : "flow: ";
     parser.flag("refine", which + "refine the learned flow to the frames' full size, coarse to fine by variational\n"
@@ -80,11 +85,11 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
 Regularisation regularisation_from_options(const cli::ArgParser& parser, Task task) {
   if (parser.is_set("crf") && parser.is_set("no-crf")) throw cli::UsageError("--crf and --no-crf exclude each other");
   Regularisation regularisation = default_regularisation(task);
-  CrfParams p = task == Task::flow ? flow_crf_defaults() : CrfParams{};
+  CrfParams p = task == Task::flow ? flow_crf_defaults() : task == Task::change ? change_crf_defaults() : CrfParams{};
   if (parser.get("crf-weight") != "auto") p.weight = positive(parser, "crf-weight");
   p.sigma_app = positive(parser, "crf-sigma-app");
   p.sigma_loc = positive(parser, "crf-sigma-loc");
-  p.sigma_pln = positive(parser, "crf-sigma-pln");
+  if (parser.get("crf-sigma-pln") != "auto") p.sigma_pln = positive(parser, "crf-sigma-pln");
   p.iterations = parser.get_int("crf-iterations");
   if (p.iterations < 0) throw cli::UsageError("--crf-iterations must be >= 0");
   p.planarity = parser.get_choice("crf-planarity", {"off", "on"}) == 1;
@@ -95,7 +100,6 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
   if (task != Task::stereo && left_right_check) throw cli::UsageError("--crf-lrc is a stereo check");
 
   if (parser.is_set("crf")) {
-    if (task == Task::change) throw cli::UsageError(parser.command() + ": --crf is for --mode stereo or flow");
     regularisation.crf = p;
   } else if (parser.is_set("no-crf")) {
     regularisation.crf.reset();

@@ -1,5 +1,6 @@
 #include "host/pipeline/match_pair.hpp"
 
+#include "host/crf/change_crf.hpp"
 #include "host/crf/flow_crf.hpp"
 #include "host/datasets/scaling.hpp"
 #include "host/evaluation/baselines.hpp"
@@ -92,6 +93,19 @@ void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, co
   r.proposal_fusion_ms = ms_since(fusion_start);
 }
 
+void derive_change(MatchResult& r, const cv::Mat& second, const Regularisation& regularisation, const vk::Context* device) {
+  r.change = change_probability(r.cost, r.width, r.height);
+  if (regularisation.crf) {
+    const auto start = std::chrono::steady_clock::now();
+    const ChangeCrfResult regularised = regularise_change(r.change, second, *regularisation.crf, device);
+    r.crf = outcome_of(regularised.mean_field, device);
+    r.crf->change = regularised.change;
+    r.crf_ms = ms_since(start);
+  }
+  // The preview shows the last change map computed.
+  r.change_overlay = io::overlay_change(second, r.crf ? r.crf->change : r.change);
+}
+
 // "; CRF (vulkan): 5 mean-field iterations in 800 ms (the first 320, then 120 each)".
 // The first iteration is timed apart: it also faults in the lattice's buffers, which on
 // a large image can cost several later iterations.
@@ -124,7 +138,10 @@ std::string MatchResult::summary() const {
   if (spec.task == Task::change) {
     cv::Mat change8;
     change.convertTo(change8, CV_8UC1, 255.0);  // as change.png holds it
-    return std::to_string(cv::countNonZero(cv::Mat(change8 > 127))) + " pixels more likely changed than not";
+    std::string line = std::to_string(cv::countNonZero(cv::Mat(change8 > 127))) + " pixels more likely changed than not";
+    if (crf)
+      line += ", " + std::to_string(cv::countNonZero(cv::Mat(crf->change > 0.5f))) + " after the CRF" + crf_summary(*crf);
+    return line;
   }
   std::snprintf(text, sizeof text, "%s%.1f%% of pixels pass inverse matching",
                 spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
@@ -156,7 +173,6 @@ std::string MatchResult::summary() const {
 }
 
 void check_regularisation(Task task, const Regularisation& regularisation) {
-  if (regularisation.crf && task == Task::change) throw std::invalid_argument("the CRF is for stereo and flow, not change");
   if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
   if (regularisation.refine && task != Task::flow) throw std::invalid_argument("the refinement is of flow");
   if (regularisation.census_fusion && task != Task::flow) throw std::invalid_argument("census fusion is of flow's cost");
@@ -186,10 +202,7 @@ MatchResult derive_match_result(const MatchSpec& spec, std::vector<float> cost, 
       if (regularisation.sgm) derive_sgm(r, first, second, *regularisation.sgm, device);
       break;
     case Task::flow: derive_flow(r, first, second, regularisation, device, as_read); break;
-    case Task::change:
-      r.change = change_probability(r.cost, r.width, r.height);
-      r.change_overlay = io::overlay_change(second, r.change);
-      break;
+    case Task::change: derive_change(r, second, regularisation, device); break;
   }
   return r;
 }

@@ -27,7 +27,7 @@ namespace matchboost {
 // How the volume is regularised: by the fully connected CRF, by semi-global matching on
 // the learned cost fused with census (stereo), both, or not at all.
 struct Regularisation {
-  std::optional<CrfParams> crf;  // stereo and flow; change has no CRF
+  std::optional<CrfParams> crf;
   // Stereo with a CRF: also regularise the right view and keep the left disparities it
   // confirms within 1 px (twice the CRF's time).
   bool left_right_check = false;
@@ -54,7 +54,9 @@ struct Regularisation {
 // the Middlebury flow training sequences it takes a fifth off the refined flow's
 // end-point error, docs/models.md), and the refinement to full resolution
 // (FlowRefinementParams' defaults), which is what users of flow want: a flow at the size
-// of their frames; change has no CRF.
+// of their frames, then fused there with DIS's (FlowProposalFusion's defaults: below DIS
+// and the learned flow alone on every flow evaluation pair); change none, its two-label
+// CRF (change_crf_defaults) when asked.
 Regularisation default_regularisation(Task task);
 
 // What the CRF gave (its marginals are not kept: pixels x labels floats).
@@ -63,6 +65,7 @@ struct CrfOutcome {
   cv::Mat confidence;          // stereo: CV_32FC1 in [0, 1], 1 - entropy(Q) / log(disparities)
   cv::Mat left_right_checked;  // stereo with left_right_check: disparity where the right view's CRF agrees, NaN elsewhere
   cv::Mat flow;                // flow: CV_32FC2, the candidate of largest marginal, refined
+  cv::Mat change;              // change: CV_32FC1, the marginal of "changed"
   int iterations = 0;
   std::vector<double> iteration_ms;
   bool on_device = false;      // ran on the Vulkan device (else the CPU reference)
@@ -78,7 +81,7 @@ struct MatchResult {
   cv::Mat disparity;      // stereo: CV_32FC1 winner-take-all with sub-pixel refinement
   cv::Mat flow;           // flow: CV_32FC2 winner-take-all, refined on the candidate grid
   cv::Mat change;         // change: CV_32FC1 probability of change, 1 / (1 + exp(2H))
-  cv::Mat change_overlay; // change: CV_8UC3, the change (P > 0.5) in red over the second image (io::overlay_change)
+  cv::Mat change_overlay; // change: CV_8UC3, the change (P > 0.5; after the CRF with it) in red over the second image
   std::optional<CrfOutcome> crf;
   cv::Mat sgm_disparity;  // stereo with SGM: CV_32FC1, NaN where SGM's left-right check fails
   cv::Mat refined_flow;   // flow with refinement: CV_32FC2 at the size of the frames as read
@@ -99,7 +102,7 @@ struct MatchResult {
   std::string summary() const;
 };
 
-// std::invalid_argument for a CRF on change, a left-right check without a CRF or outside
+// std::invalid_argument for a left-right check without a CRF or outside
 // stereo, SGM outside stereo, the refinement or census fusion outside flow, or DIS fusion
 // without the refinement.
 void check_regularisation(Task task, const Regularisation& regularisation);

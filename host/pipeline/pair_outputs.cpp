@@ -108,6 +108,10 @@ void write_change(const std::string& out, const MatchResult& r) {
   // The operating point eval scores: more likely changed than not.
   io::write_png(out + "/change_mask.png", cv::Mat(r.change > 0.5f));
   io::write_png(out + "/preview.png", r.change_overlay);
+  if (!r.crf) return;
+  r.crf->change.convertTo(change, CV_8UC1, 255.0);
+  io::write_png(out + "/change_crf.png", change);
+  io::write_png(out + "/change_crf_mask.png", cv::Mat(r.crf->change > 0.5f));
 }
 
 }  // namespace
@@ -135,7 +139,10 @@ std::vector<std::string> pair_output_files(Task task, const OutputFiles& setting
       if (regularisation.dis_fusion) files.insert(files.end(), {"flow_learned.flo", "preview_learned.png", "fusion_choice.png"});
       break;
     }
-    case Task::change: files.insert(files.end(), {"change.png", "change_mask.png", "preview.png"}); break;
+    case Task::change:
+      files.insert(files.end(), {"change.png", "change_mask.png", "preview.png"});
+      if (crf) files.insert(files.end(), {"change_crf.png", "change_crf_mask.png"});
+      break;
   }
   return files;
 }
