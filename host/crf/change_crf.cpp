@@ -33,9 +33,9 @@ ChangeCrfResult regularise_change(const cv::Mat& change_probability, const cv::M
   for (int y = 0; y < change_probability.rows; ++y) {
     const float* p = change_probability.ptr<float>(y);
     for (int x = 0; x < change_probability.cols; ++x, i += 2) {
-      const float changed = std::clamp(p[x], kLeastProbability, 1.0f - kLeastProbability);
-      unary[i] = -std::log(1.0f - changed);
-      unary[i + 1] = -std::log(changed);
+      const float probability = std::clamp(p[x], kLeastProbability, 1.0f - kLeastProbability);
+      unary[i] = -std::log(1.0f - probability);
+      unary[i + 1] = -std::log(probability);
     }
   }
   const std::vector<float> colour = crf_colour(after_bgr);
@@ -43,9 +43,11 @@ ChangeCrfResult regularise_change(const cv::Mat& change_probability, const cv::M
   ChangeCrfResult result;
   result.mean_field = device ? DeviceMeanField(*device, image, 2, params).run(unary) : mean_field(image, unary, 2, params);
   result.change = cv::Mat(change_probability.size(), CV_32FC1);
-  for (std::size_t p = 0; p < change_probability.total(); ++p)
-    result.change.at<float>(static_cast<int>(p / static_cast<std::size_t>(after_bgr.cols)),
-                            static_cast<int>(p % static_cast<std::size_t>(after_bgr.cols))) = result.mean_field.q[2 * p + 1];
+  const float* changed = result.mean_field.q.data() + 1;  // each pixel's second marginal
+  for (int y = 0; y < result.change.rows; ++y) {
+    float* out = result.change.ptr<float>(y);
+    for (int x = 0; x < result.change.cols; ++x, changed += 2) out[x] = *changed;
+  }
   return result;
 }
 
