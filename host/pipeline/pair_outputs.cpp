@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -73,6 +74,17 @@ void write_stereo(const std::string& out, const MatchResult& r) {
   if (!r.crf->left_right_checked.empty()) io::write_pfm(out + "/disparity_crf_lrc.pfm", r.crf->left_right_checked);
 }
 
+// The largest finite vector length of a CV_32FC2 flow, at least 1 px.
+float largest_motion(const cv::Mat& flow) {
+  float largest = 1.0f;
+  for (int y = 0; y < flow.rows; ++y) {
+    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < flow.cols; ++x)
+      if (const float m = std::hypot(f[x][0], f[x][1]); std::isfinite(m) && m < 1e9f) largest = std::max(largest, m);
+  }
+  return largest;
+}
+
 // With the refinement, the learned flow at the matching scale is the "_coarse" one.
 std::string coarse_suffix(bool refined) { return refined ? "_coarse" : ""; }
 
@@ -88,10 +100,12 @@ void write_flow(const std::string& out, const MatchResult& r) {
     io::write_png(out + "/preview_crf" + coarse + ".png", io::colourise_flow(r.crf->flow, scale));
   }
   if (!refined) return;
-  // The colour scale of the coarse previews, in the full size's pixels.
-  const float full_scale = scale * static_cast<float>(r.refined_flow.cols) / static_cast<float>(r.width);
   const bool fused = !r.fused_flow.empty();
   const cv::Mat& flow = fused ? r.fused_flow : r.refined_flow;
+  // The full-size previews saturate at the flow's own largest motion, as Middlebury's
+  // colour code does (the candidate range, the coarse previews' scale, washes out the
+  // small motions most pairs have).
+  const float full_scale = largest_motion(flow);
   io::write_flo(out + "/flow.flo", flow);
   io::write_kitti_flow(out + "/flow.png", flow);
   io::write_png(out + "/preview.png", io::colourise_flow(flow, full_scale));
