@@ -49,11 +49,11 @@ std::vector<float> fuse_flow_census(std::span<const float> learned, const cv::Ma
     throw std::invalid_argument("flow census fusion: the learned volume is not pixels x candidates");
   if (!(params.learned_share >= 0.0f && params.learned_share <= 1.0f))
     throw std::invalid_argument("flow census fusion: the learned share must lie in [0, 1]");
-  std::vector<float> fused = fuse_costs(normalise_cost(learned),
+  const CostScale learned_scale = cost_scale(learned);  // once: it normalises and gives the units back
+  std::vector<float> fused = fuse_costs(normalise_cost(learned, learned_scale),
                                         normalise_cost(flow_census_cost(first, second, candidates, params.census)),
                                         params.learned_share);
-  const float units = cost_scale(learned).spread;
-  for (float& c : fused) c *= units;
+  for (float& c : fused) c *= learned_scale.spread;
   return fused;
 }
 

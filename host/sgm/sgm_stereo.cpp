@@ -93,8 +93,9 @@ CostScale cost_scale(std::span<const float> cost) {
   return {c0, median > c0 ? median - c0 : 1.0f};
 }
 
-std::vector<float> normalise_cost(std::span<const float> cost) {
-  const CostScale scale = cost_scale(cost);
+std::vector<float> normalise_cost(std::span<const float> cost) { return normalise_cost(cost, cost_scale(cost)); }
+
+std::vector<float> normalise_cost(std::span<const float> cost, const CostScale& scale) {
   std::vector<float> out(cost.size(), std::numeric_limits<float>::quiet_NaN());
   for (std::size_t i = 0; i < cost.size(); ++i)
     if (std::isfinite(cost[i])) out[i] = 1.0f - std::exp(-std::max(0.0f, cost[i] - scale.floor) / scale.spread);

@@ -62,6 +62,8 @@ struct CostScale {
   float spread = 1.0f;  // s: the median minus c0, 1 where that is 0
 };
 CostScale cost_scale(std::span<const float> cost);
+// normalise_cost with that scale already taken (its percentiles sort a copy of the volume).
+std::vector<float> normalise_cost(std::span<const float> cost, const CostScale& scale);
 
 // lambda * a + (1 - lambda) * b per element, both normalised; NaN where either is.
 std::vector<float> fuse_costs(std::span<const float> a, std::span<const float> b, float lambda);
