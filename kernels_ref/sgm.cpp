@@ -60,10 +60,10 @@ void check_sgm_input(std::span<const std::uint8_t> cost, std::span<const std::ui
     throw std::invalid_argument("SGM: the penalties need 0 <= P1 <= P2 <= 7936");
 }
 
-std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+SgmSums sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                          int width, int height, int disparities, const SgmParams& params) {
   check_sgm_input(cost, grey, width, height, disparities, params);
-  std::vector<std::uint16_t> sum(cost.size(), 0);
+  SgmSums sum(cost.size(), 0);
   for (const SgmDirection r : kSgmDirections) aggregate_path(cost, grey, width, height, disparities, params, r, sum);
   return sum;
 }

@@ -12,6 +12,8 @@
 // Integer arithmetic throughout, so a device kernel can equal it bit for bit.
 //
 // Layout: cost and S at [(y * width + x) * disparities + k], as the stump volume.
+#include "util/huge_pages.hpp"
+
 #include <array>
 #include <cstdint>
 #include <span>
@@ -33,10 +35,13 @@ inline constexpr int kSgmPaths = 8;
 inline constexpr std::array<SgmDirection, kSgmPaths> kSgmDirections = {
     {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}};
 
+// S, the sums of every implementation: a volume, so on huge pages (util/huge_pages.hpp).
+using SgmSums = LargeBuffer<std::uint16_t>;
+
 // S, the cost summed over the 8 paths. `grey`: the left image's intensities (width x
 // height), for P2's adaptation. std::invalid_argument for sizes that disagree, P1 < 0,
 // P2 < P1 or P2 > 7936.
-std::vector<std::uint16_t> sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+SgmSums sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                          int width, int height, int disparities, const SgmParams& params);
 
 // The checks sgm_aggregate (and every other implementation) makes first.

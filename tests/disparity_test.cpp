@@ -1,13 +1,17 @@
-// The volume's right view and the left-right check of two disparity maps
-// (host/pipeline/disparity.hpp), on a scene whose occlusions are known exactly.
+// The volume's right view, the left-right check of two disparity maps and the one read
+// from a single volume (host/pipeline/disparity.hpp), on a scene whose occlusions are
+// known exactly and against their definitions.
 
 #include "host/pipeline/disparity.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 namespace matchboost {
@@ -96,6 +100,53 @@ TEST(MirroredRightView, ItsWinnersAreTheRightViewsDisparities) {
       ++checked;
     }
   EXPECT_GT(checked, OccludingScene::kHeight * OccludingScene::kWidth * 3 / 4);
+}
+
+// inverse_match_valid against its definition, visited per right pixel: costs from a few
+// values (many ties, which go to the smaller disparity on both sides), NaNs, a negative
+// d_min, more disparities than the row is wide; the float and the aggregated volume alike.
+TEST(InverseMatchValid, EqualsItsDefinitionWithTiesAndMissingCosts) {
+  std::mt19937 random(5);
+  for (const auto& [width, height, disparities, d_min] : {std::tuple{23, 4, 7, 0}, std::tuple{11, 3, 14, -3},
+                                                          std::tuple{1, 2, 3, -1}}) {
+    std::vector<float> cost(u(width) * u(height) * u(disparities));
+    std::vector<std::uint16_t> integers(cost.size());
+    for (std::size_t i = 0; i < cost.size(); ++i) {
+      integers[i] = static_cast<std::uint16_t>(random() % 4);
+      cost[i] = random() % 9 == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(integers[i]);
+    }
+    const StereoVolume volume{width, height, disparities, d_min, cost};
+    const AggregatedVolume aggregated{width, height, disparities, d_min, integers};
+    const auto expected = [&](const auto& v, int tolerance) {
+      cv::Mat valid(height, width, CV_8UC1, cv::Scalar(0));
+      // The least cost of pixel (x, y)'s candidates (left view), or of right pixel x's,
+      // which lie at (x + d_min + k, y, k).
+      const auto winner = [&](int x, int y, bool right_view) {
+        int best = -1;
+        float best_cost = 0.0f;
+        for (int k = 0; k < disparities; ++k) {
+          const int xl = right_view ? x + d_min + k : x;
+          if (xl < 0 || xl >= width) continue;
+          const float c = v.at(xl, y, k);
+          if (std::isfinite(c) && (best < 0 || c < best_cost)) best = k, best_cost = c;
+        }
+        return best;
+      };
+      for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+          const int k = winner(x, y, false);
+          const int xr = x - d_min - k;
+          if (k < 0 || xr < 0 || xr >= width) continue;
+          const int back = winner(xr, y, true);
+          if (back >= 0 && std::abs(back - k) <= tolerance) valid.at<std::uint8_t>(y, x) = 255;
+        }
+      return valid;
+    };
+    for (int tolerance : {0, 1}) {
+      EXPECT_EQ(cv::countNonZero(inverse_match_valid(volume, tolerance) != expected(volume, tolerance)), 0);
+      EXPECT_EQ(cv::countNonZero(inverse_match_valid(aggregated, tolerance) != expected(aggregated, tolerance)), 0);
+    }
+  }
 }
 
 TEST(ConsistentDisparity, KeepsTheVisiblePixelsAndRemovesTheOccludedOnes) {

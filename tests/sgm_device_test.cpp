@@ -40,7 +40,7 @@ TEST_F(SgmDevice, EqualsTheReferenceBitForBitOnEveryShape) {
     SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(D));
     const Volume v = random_volume(w, h, D, static_cast<std::uint64_t>(w * 1000 + D));
     const SgmParams params{p1, p2};
-    const std::vector<std::uint16_t> reference = sgm_aggregate(v.cost, v.grey, w, h, D, params);
+    const SgmSums reference = sgm_aggregate(v.cost, v.grey, w, h, D, params);
     for (const std::uint32_t lanes : {0u, 5u, 32u}) {
       SgmDeviceKernel kernel(testing::vulkan(), 0, lanes);
       SgmRunStats stats;
@@ -55,7 +55,7 @@ TEST_F(SgmDevice, BandsCarryThePathLinesAcrossTheirBorders) {
   // of 1 to 4 rows, odd byte offsets included.
   const Volume v = random_volume(23, 19, 13, 5, 60);
   const SgmParams params{9, 150};
-  const std::vector<std::uint16_t> reference = sgm_aggregate(v.cost, v.grey, v.width, v.height, v.disparities, params);
+  const SgmSums reference = sgm_aggregate(v.cost, v.grey, v.width, v.height, v.disparities, params);
   const vk::DeviceInfo& info = testing::vulkan().info();
   const std::uint64_t alignment = std::max<std::uint64_t>(4, info.binding_offset_alignment());
   for (const std::uint64_t rows : {1u, 2u, 4u}) {

@@ -54,11 +54,11 @@ TEST(Census, HammingCostAndTheOutsideCost) {
 
 // L_r(p, d) straight from its definition, recursively along the path (memoised), for a
 // check of the row-by-row implementation.
-std::vector<std::uint16_t> aggregate_by_definition(const std::vector<std::uint8_t>& cost,
-                                                   const std::vector<std::uint8_t>& grey, int w, int h, int D,
-                                                   const SgmParams& params) {
+SgmSums aggregate_by_definition(const std::vector<std::uint8_t>& cost,
+                               const std::vector<std::uint8_t>& grey, int w, int h, int D,
+                               const SgmParams& params) {
   const int directions[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
-  std::vector<std::uint16_t> sum(cost.size(), 0);
+  SgmSums sum(cost.size(), 0);
   for (const auto& r : directions) {
     std::map<std::tuple<int, int, int>, int> memo;
     std::function<int(int, int, int)> L = [&](int x, int y, int d) -> int {
@@ -111,7 +111,7 @@ TEST(Sgm, FastPathEqualsTheReferenceBitForBit) {
     for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
     for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 255));
     const SgmParams params{p1, p2};
-    const std::vector<std::uint16_t> reference = sgm_aggregate(cost, grey, w, h, D, params);
+    const SgmSums reference = sgm_aggregate(cost, grey, w, h, D, params);
     EXPECT_EQ(sgm_aggregate_fast(cost, grey, w, h, D, params, FastCpuKernel::best), reference);
     EXPECT_EQ(sgm_aggregate_fast(cost, grey, w, h, D, params, FastCpuKernel::baseline), reference);
   }
@@ -123,7 +123,7 @@ TEST(Sgm, WithoutPenaltiesEveryPathIsTheCostItself) {
   testing::Random random(3);
   std::vector<std::uint8_t> cost(5 * 4 * 3), grey(5 * 4, 100);
   for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
-  const std::vector<std::uint16_t> sum = sgm_aggregate(cost, grey, 5, 4, 3, {0, 0});
+  const SgmSums sum = sgm_aggregate(cost, grey, 5, 4, 3, {0, 0});
   for (std::size_t i = 0; i < cost.size(); ++i) EXPECT_EQ(sum[i], 8 * cost[i]) << i;
 }
 

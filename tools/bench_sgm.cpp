@@ -26,10 +26,22 @@ double timed_ms(const Run& run) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The median of `repeat` timed runs after an untimed one: the first run of a process pays
+// for memory the system has not handed it yet (on a virtual machine, several times the
+// work itself), which no later volume of the same size pays again.
+template <typename Run>
+double warm_median_ms(int repeat, const Run& run) {
+  run();
+  std::vector<double> ms;
+  for (int i = 0; i < repeat; ++i) ms.push_back(timed_ms(run));
+  return median(std::move(ms));
+}
+
 }  // namespace
 
-std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities) {
-  if (disparities < 1) throw std::invalid_argument("bench sgm: at least one disparity");
+std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities,
+                                int repeat) {
+  if (disparities < 1 || repeat < 1) throw std::invalid_argument("bench sgm: at least one disparity and one repetition");
   cv::Mat grey_left, grey_right;
   cv::cvtColor(left, grey_left, cv::COLOR_BGR2GRAY);
   cv::cvtColor(right, grey_right, cv::COLOR_BGR2GRAY);
@@ -41,9 +53,9 @@ std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left,
       census_transform({grey_right.ptr<std::uint8_t>(), grey_right.total()}, width, height, window), width, height, 0,
       disparities);
   const SgmParams params;
-  std::vector<std::uint16_t> reference, fast;
-  const double reference_ms = timed_ms([&] { reference = sgm_aggregate(cost, grey, width, height, disparities, params); });
-  const double fast_ms = timed_ms([&] { fast = sgm_aggregate_fast(cost, grey, width, height, disparities, params); });
+  SgmSums reference, fast;
+  const double reference_ms = warm_median_ms(repeat, [&] { reference = sgm_aggregate(cost, grey, width, height, disparities, params); });
+  const double fast_ms = warm_median_ms(repeat, [&] { fast = sgm_aggregate_fast(cost, grey, width, height, disparities, params); });
   if (fast != reference) throw std::runtime_error("bench sgm: the fast CPU aggregation differs from the reference");
   SgmDeviceKernel device_kernel(context);
   device_kernel.aggregate(cost, grey, width, height, disparities, params);  // pipelines built, not timed
@@ -51,13 +63,13 @@ std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left,
   if (device_kernel.aggregate(cost, grey, width, height, disparities, params, &device_stats) != reference)
     throw std::runtime_error("bench sgm: the Vulkan aggregation differs from the reference");
   cv::Mat chain_cpu, chain_device;
-  const double chain_ms = timed_ms([&] { chain_cpu = census_sgm_disparity(left, right, disparities - 1); });
+  const double chain_ms = warm_median_ms(repeat, [&] { chain_cpu = census_sgm_disparity(left, right, disparities - 1); });
   const double chain_device_ms =
-      timed_ms([&] { chain_device = census_sgm_disparity(left, right, disparities - 1, {}, {}, &context); });
+      warm_median_ms(repeat, [&] { chain_device = census_sgm_disparity(left, right, disparities - 1, {}, {}, &context); });
   if (chain_cpu.size() != chain_device.size() ||
       std::memcmp(chain_cpu.data, chain_device.data, chain_cpu.total() * sizeof(float)) != 0)
     throw std::runtime_error("bench sgm: the census + SGM disparities on Vulkan differ from the CPU's");
-  const double sgbm_ms = timed_ms([&] { evaluation::sgbm_disparity(left, right, disparities - 1); });
+  const double sgbm_ms = warm_median_ms(repeat, [&] { evaluation::sgbm_disparity(left, right, disparities - 1); });
 
   const long long pixels = static_cast<long long>(width) * height;
   const double cells = static_cast<double>(pixels) * disparities;

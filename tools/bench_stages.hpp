@@ -128,7 +128,9 @@ namespace matchboost::tools {
 // equal; the device's rows are its second run, the pipelines built), with 8-path updates
 // per second; then the whole census + SGM chain (host/sgm/sgm_stereo.hpp) on the CPU and
 // on the device (throws unless their disparities are equal) and OpenCV's
-// StereoSGBM (MODE_SGBM, the baseline's parameters) on the same pair, wall times.
-std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities);
+// StereoSGBM (MODE_SGBM, the baseline's parameters) on the same pair, wall times. CPU
+// rows: the median of `repeat` runs after an untimed one.
+std::vector<BenchRow> bench_sgm(const vk::Context& context, const cv::Mat& left, const cv::Mat& right, int disparities,
+                                int repeat);
 
 }  // namespace matchboost::tools

@@ -83,7 +83,7 @@ int run_bench(std::span<char* const> args) {
   parser.option("channels", "N", "17", "integral: full-resolution channels (the paper's 17 average features)");
   parser.option("grid-channels", "N", "512", "integral: channels on the cell grid (one 512-word bag of words)");
   parser.option("cell", "K", "4", "integral: cell size of the grid variant (the paper: 4x4)");
-  parser.option("repeat", "N", "3", "integral: timed repetitions; the median is reported");
+  parser.option("repeat", "N", "3", "integral, sgm: timed repetitions (sgm: after one untimed run); the median is reported");
   parser.option("codebooks", "FILE", shipped_codebook_file(), "features: vocabularies (see `matchboost codebooks`)");
   parser.option("words", "N", "16",
                 "features, costvolume: use each codebook's first N words; 0 = all (the paper's 512: slow on lavapipe)");
@@ -177,7 +177,8 @@ int run_bench(std::span<char* const> args) {
   if (run_sgm) {
     const int disparities = parser.get_int("sgm-disparities");
     if (disparities < 1) throw cli::UsageError("bench: --sgm-disparities must be positive");
-    for (BenchRow& row : bench_sgm(context, left(crop).clone(), right(crop).clone(), disparities)) rows.push_back(std::move(row));
+    for (BenchRow& row : bench_sgm(context, left(crop).clone(), right(crop).clone(), disparities, parser.get_int("repeat")))
+      rows.push_back(std::move(row));
   }
   if (run_flow) {
     FlowEndToEndBenchOptions flow;

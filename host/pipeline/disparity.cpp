@@ -52,20 +52,23 @@ cv::Mat inverse_match_valid_of(const Volume& v, int tolerance) {
   cv::Mat valid(v.height, v.width, CV_8UC1, cv::Scalar(0));
   parallel_for(0, v.height, [&](std::ptrdiff_t row) {
     const int y = static_cast<int>(row);
-    // The right image's winners along this row, from the same volume.
+    // The right image's winners along this row, from the same volume. Visited in the
+    // volume's order (left pixel, then disparity) rather than per right pixel, which would
+    // stride through the row; a right pixel still meets its disparities in ascending order,
+    // so a strict < keeps the smallest of equal costs, as winner_take_all does.
     std::vector<int> right_best(static_cast<std::size_t>(v.width), -1);
-    for (int xr = 0; xr < v.width; ++xr) {
-      float best_cost = 0.0f;
+    std::vector<float> best_cost(static_cast<std::size_t>(v.width), 0.0f);
+    for (int xl = 0; xl < v.width; ++xl)
       for (int k = 0; k < v.disparities; ++k) {
-        const int xl = xr + v.d_min + k;
-        if (xl < 0 || xl >= v.width) continue;
+        const int xr = xl - v.d_min - k;
+        if (xr < 0 || xr >= v.width) continue;
         const float c = v.at(xl, y, k);
-        if (std::isfinite(c) && (right_best[static_cast<std::size_t>(xr)] < 0 || c < best_cost)) {
-          right_best[static_cast<std::size_t>(xr)] = k;
-          best_cost = c;
+        const auto r = static_cast<std::size_t>(xr);
+        if (std::isfinite(c) && (right_best[r] < 0 || c < best_cost[r])) {
+          right_best[r] = k;
+          best_cost[r] = c;
         }
       }
-    }
     for (int x = 0; x < v.width; ++x) {
       const int k = best_index(v, x, y);
       if (k < 0) continue;

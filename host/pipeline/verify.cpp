@@ -35,8 +35,8 @@ Judgement exact(long long differing, long long total) {
 }
 
 // `perturb`: flip one value of the device's result first.
-template <typename T>
-Judgement exact(std::vector<T> device, const std::vector<T>& reference, bool perturb) {
+template <typename T, typename Allocator>
+Judgement exact(std::vector<T, Allocator> device, const std::vector<T, Allocator>& reference, bool perturb) {
   if (perturb && !device.empty()) device[device.size() / 2] ^= T{1};
   return exact(count_differences<T>(device, reference), static_cast<long long>(reference.size()));
 }
@@ -153,7 +153,7 @@ Judgement verify_sgm(const VerifyInput& in, bool perturb) {
   const SgmInput s = sgm_input(in);
   const SgmParams params = FusedSgmParams{}.penalties;
   const int w = in.first.cols, h = in.first.rows;
-  std::vector<std::uint16_t> result =
+  SgmSums result =
       kOnDevice ? SgmDeviceKernel(*in.context).aggregate(s.census_cost, s.left_pixels(), w, h, s.disparities, params)
                 : sgm_aggregate_fast(s.census_cost, s.left_pixels(), w, h, s.disparities, params);
   return exact(std::move(result), sgm_aggregate(s.census_cost, s.left_pixels(), w, h, s.disparities, params), perturb);

@@ -52,7 +52,7 @@ const vk::ComputePipeline& SgmDeviceKernel::pipeline(std::uint32_t per_lane) {
   return it->second;
 }
 
-std::vector<std::uint16_t> SgmDeviceKernel::aggregate(std::span<const std::uint8_t> cost,
+SgmSums SgmDeviceKernel::aggregate(std::span<const std::uint8_t> cost,
                                                       std::span<const std::uint8_t> grey, int width, int height,
                                                       int disparities, const SgmParams& params, SgmRunStats* stats) {
   check_sgm_input(cost, grey, width, height, disparities, params);
@@ -137,7 +137,7 @@ std::vector<std::uint16_t> SgmDeviceKernel::aggregate(std::span<const std::uint8
     add_times();
   }
 
-  std::vector<std::uint16_t> sum(cost.size());
+  SgmSums sum(cost.size());
   {
     vk::Buffer download(context_, sum_bytes, vk::MemoryUse::download);
     stream.begin();

@@ -14,7 +14,7 @@
 namespace matchboost {
 
 // As sgm_aggregate (the same checks, the same result).
-std::vector<std::uint16_t> sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
+SgmSums sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                               int width, int height, int disparities, const SgmParams& params,
                                               FastCpuKernel kernel = FastCpuKernel::best);
 

@@ -30,7 +30,7 @@ cv::Mat grey_of(const cv::Mat& bgr) {
 
 }  // namespace
 
-std::vector<std::uint16_t> sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
+SgmSums sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
                                           const SgmParams& params, const vk::Context* device) {
   const cv::Mat grey = grey_of(left_bgr);
   // Both the reference's bits (tests/sgm_test.cpp, tests/sgm_device_test.cpp).
@@ -47,7 +47,7 @@ cv::Mat sgm_disparity(const AggregatedVolume& volume) {
 
 cv::Mat sgm_disparity(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int d_min, int disparities,
                       const SgmParams& params, const vk::Context* device) {
-  const std::vector<std::uint16_t> aggregated = sgm_aggregated(cost, left_bgr, disparities, params, device);
+  const SgmSums aggregated = sgm_aggregated(cost, left_bgr, disparities, params, device);
   return sgm_disparity(AggregatedVolume{left_bgr.cols, left_bgr.rows, disparities, d_min, aggregated});
 }
 

@@ -98,7 +98,7 @@ PseudoLabels pseudo_labels_from_cost(std::span<const std::uint8_t> cost, const c
                                      const PseudoLabelParams& params, const vk::Context* device) {
   check_params(params);
   const int disparities = params.max_disparity + 1;
-  const std::vector<std::uint16_t> aggregated = sgm_aggregated(cost, left, disparities, penalties, device);
+  const SgmSums aggregated = sgm_aggregated(cost, left, disparities, penalties, device);
   const AggregatedVolume volume{left.cols, left.rows, disparities, 0, aggregated};
 
   PseudoLabels labels;
