@@ -44,6 +44,18 @@ using SgmSums = LargeBuffer<std::uint16_t>;
 SgmSums sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
                                          int width, int height, int disparities, const SgmParams& params);
 
+// Labels on a grid `columns` wide and `rows` high, row-major (optical flow's candidate
+// vectors, host/pipeline/matcher.hpp flow_candidates: rows of dx for each dy).
+struct SgmLabelGrid {
+  int columns = 1, rows = 1;
+};
+
+// The same recurrence over a label grid: P1 is paid to a label's eight grid neighbours
+// (one step in x, in y or both), P2 to any other label. With one row it is sgm_aggregate.
+// std::invalid_argument as sgm_aggregate, or for an empty grid.
+SgmSums sgm_aggregate_grid(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,
+                           int height, SgmLabelGrid grid, const SgmParams& params);
+
 // The checks sgm_aggregate (and every other implementation) makes first.
 void check_sgm_input(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
                      int disparities, const SgmParams& params);

@@ -105,12 +105,15 @@ std::vector<Case> file_cases(const std::string& mode, bool crf_options = true) {
     cases.push_back({" --refine-smoothness 0", 2, {}, "--refine-smoothness must be positive"});
     cases.push_back({" --crf --crf-lrc", 2, {}, "--crf-lrc is a stereo check"});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo"});
+    cases.push_back({" --no-sgm", 0, by_default});
+    cases.push_back({" --sgm --sgm-p1 10 --sgm-p2 120 --crf --crf-iterations 1", 0, by_default + kFlowRefinedCrf});
+    cases.push_back({" --sgm-p1 50 --sgm-p2 40", 2, {}, "the SGM penalties need 0 <= --sgm-p1 <= --sgm-p2 <= 7936"});
   }
   if (mode == "change") {
     cases.push_back({" --crf --crf-iterations 1", 0, by_default + std::set<std::string>{"change_crf.png", "change_crf_mask.png"}});
     cases.push_back({" --crf --crf-planarity on", 2, {}, "local planes are for stereo disparities, not change"});
   }
-  if (mode != "stereo" && crf_options && mode != "flow") cases.push_back({" --sgm", 2, {}, "--sgm is for --mode stereo"});
+  if (mode == "change" && crf_options) cases.push_back({" --sgm", 2, {}, "--sgm is for stereo and flow"});
   if (mode == "change" && crf_options) cases.push_back({" --refine", 2, {}, "--refine is for --mode flow"});
   if (mode == "change" && crf_options) cases.push_back({" --flow-fusion 0.5", 2, {}, "--flow-fusion is for --mode flow"});
   if (mode == "change" && crf_options) cases.push_back({" --dis-fusion", 2, {}, "--dis-fusion is for --mode flow"});
@@ -230,7 +233,9 @@ TEST_F(CliOptions, EvalInEveryMode) {
        {"model", "model_refined", "model_dis_fused", "dis", "farneback"}},
       {"flow", " --baselines --dis-preset fast --no-refine", "Shift", 0, {"model", "dis_fast", "farneback"}},
       {"flow", " --crf --crf-lrc", "Shift", 2, {}, "--crf-lrc is a stereo check"},
-      {"flow", " --sgm", "Shift", 2, {}, "--sgm is for --mode stereo"},
+      {"flow", " --no-sgm --flow-range 2", "Shift", 0, {"model", "model_refined", "model_dis_fused"}},
+      {"flow", " --sgm-fusion 0.5", "Shift", 2, {}, "--sgm-fusion is for stereo"},
+      {"change", " --sgm", "eval_p", 2, {}, "--sgm is for stereo and flow"},
       {"change", "", "eval_p", 0, {"model"}},
       {"change", " --path reference", "eval_p", 0, {"model"}},
       {"change", " --device lavapipe", "eval_p", 0, {"model"}},

@@ -40,6 +40,14 @@ class MatchPair : public testing::TempFolderTest {
   model::Model model_;
 };
 
+// A regularisation with the members `set` sets, the others off.
+template <typename Set>
+Regularisation with(const Set& set) {
+  Regularisation r;
+  set(r);
+  return r;
+}
+
 TEST_F(MatchPair, StereoGivesTheVolumeItsDecisionsAndTheDefaultCrfInMemory) {
   const Matcher matcher(model_, matcher_options(choose_compute_path({ComputePath::cpu, {}})));
   const MatchSpec spec = stereo_spec(0, 5);
@@ -103,13 +111,13 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
   const struct {
     MatchSpec spec;
     Regularisation regularisation;
-  } cases[] = {{stereo_spec(-1, 4), {CrfParams{}, true, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt}},
+  } cases[] = {{stereo_spec(-1, 4), with([](Regularisation& r) { r.crf = CrfParams{}; r.left_right_check = true; r.sgm = FusedSgmParams{}; })},
                {stereo_spec(0, 3), {}},
                {flow_spec(2, 1), {}},
-               {flow_spec(2, 2), {flow_crf_defaults(), false, std::nullopt, std::nullopt, std::nullopt, std::nullopt}},
+               {flow_spec(2, 2), with([](Regularisation& r) { r.crf = flow_crf_defaults(); })},
                {flow_spec(2, 1), default_regularisation(Task::flow)},
-               {flow_spec(2, 1), {flow_crf_defaults(), false, std::nullopt, FlowRefinementParams{}, std::nullopt, std::nullopt}},
-               {flow_spec(2, 1), {std::nullopt, false, std::nullopt, FlowRefinementParams{}, std::nullopt, FlowProposalFusion{}}},
+               {flow_spec(2, 1), with([](Regularisation& r) { r.crf = flow_crf_defaults(); r.refine = FlowRefinementParams{}; })},
+               {flow_spec(2, 1), with([](Regularisation& r) { r.refine = FlowRefinementParams{}; r.dis_fusion = FlowProposalFusion{}; })},
                {change_spec(), {}}};
   int n = 0;
   for (const auto& c : cases) {
@@ -128,15 +136,15 @@ TEST_F(MatchPair, TheFilesWrittenAreTheFilesListed) {
 
 TEST_F(MatchPair, ContradictoryRegularisationIsRefused) {
   const std::vector<float> change_cost(static_cast<std::size_t>(kWidth * kHeight), 0.0f);
-  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, {std::nullopt, false, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt},
+  EXPECT_THROW(derive_match_result(change_spec(), change_cost, left_, right_, with([](Regularisation& r) { r.sgm = FusedSgmParams{}; }),
                                    nullptr),
                std::invalid_argument);
   const std::vector<float> stereo_cost(static_cast<std::size_t>(kWidth * kHeight * 4), 0.0f);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_,
-                                   {std::nullopt, true, std::nullopt, std::nullopt, std::nullopt, std::nullopt}, nullptr),
+                                   with([](Regularisation& r) { r.left_right_check = true; }), nullptr),
                std::invalid_argument);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 3), stereo_cost, left_, right_,
-                                   {std::nullopt, false, std::nullopt, FlowRefinementParams{}, std::nullopt, std::nullopt}, nullptr),
+                                   with([](Regularisation& r) { r.refine = FlowRefinementParams{}; }), nullptr),
                std::invalid_argument);
   EXPECT_THROW(derive_match_result(stereo_spec(0, 4), stereo_cost, left_, right_, {}, nullptr), std::invalid_argument);
   Regularisation census_on_stereo;

@@ -53,10 +53,11 @@ TEST(Census, HammingCostAndTheOutsideCost) {
 }
 
 // L_r(p, d) straight from its definition, recursively along the path (memoised), for a
-// check of the row-by-row implementation.
-SgmSums aggregate_by_definition(const std::vector<std::uint8_t>& cost,
-                               const std::vector<std::uint8_t>& grey, int w, int h, int D,
-                               const SgmParams& params) {
+// check of the row-by-row implementation; labels on `grid` (stereo: one row), P1 to the
+// labels one grid step away in x, y or both.
+SgmSums aggregate_by_definition(const std::vector<std::uint8_t>& cost, const std::vector<std::uint8_t>& grey, int w,
+                                int h, SgmLabelGrid grid, const SgmParams& params) {
+  const int D = grid.columns * grid.rows;
   const int directions[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
   SgmSums sum(cost.size(), 0);
   for (const auto& r : directions) {
@@ -72,8 +73,10 @@ SgmSums aggregate_by_definition(const std::vector<std::uint8_t>& cost,
         const int step = std::abs(grey[static_cast<std::size_t>(y * w + x)] - grey[static_cast<std::size_t>(py * w + px)]);
         const int p2 = std::max(params.p1, params.p2 / std::max(1, step));
         int best = std::min(L(px, py, d), lowest + p2);
-        if (d > 0) best = std::min(best, L(px, py, d - 1) + params.p1);
-        if (d + 1 < D) best = std::min(best, L(px, py, d + 1) + params.p1);
+        for (int k = 0; k < D; ++k) {
+          const int dx = std::abs(k % grid.columns - d % grid.columns), dy = std::abs(k / grid.columns - d / grid.columns);
+          if (k != d && dx <= 1 && dy <= 1) best = std::min(best, L(px, py, k) + params.p1);
+        }
         value = c + best - lowest;
       }
       memo[{x, y, d}] = value;
@@ -95,8 +98,43 @@ TEST(Sgm, EqualsItsDefinitionOnOddShapes) {
     for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
     for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 40));
     const SgmParams params{7, 90};
-    EXPECT_EQ(sgm_aggregate(cost, grey, w, h, D, params), aggregate_by_definition(cost, grey, w, h, D, params));
+    EXPECT_EQ(sgm_aggregate(cost, grey, w, h, D, params), aggregate_by_definition(cost, grey, w, h, {D, 1}, params));
   }
+}
+
+// Over a grid of labels (flow's candidate vectors): square, oblong, a single column of
+// labels, on odd image sizes; the reference and both builds of the fast path.
+TEST(Sgm, OnALabelGridEqualsItsDefinition) {
+  testing::Random random(17);
+  for (const auto& [w, h, grid] : {std::tuple{5, 4, SgmLabelGrid{3, 3}}, std::tuple{3, 5, SgmLabelGrid{4, 2}},
+                                   std::tuple{4, 3, SgmLabelGrid{1, 5}}, std::tuple{1, 1, SgmLabelGrid{2, 2}}}) {
+    SCOPED_TRACE(std::to_string(w) + "x" + std::to_string(h) + " grid " + std::to_string(grid.columns) + "x" +
+                 std::to_string(grid.rows));
+    const int D = grid.columns * grid.rows;
+    std::vector<std::uint8_t> cost(static_cast<std::size_t>(w * h * D)), grey(static_cast<std::size_t>(w * h));
+    for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
+    for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 40));
+    const SgmParams params{9, 100};
+    const SgmSums reference = sgm_aggregate_grid(cost, grey, w, h, grid, params);
+    EXPECT_EQ(reference, aggregate_by_definition(cost, grey, w, h, grid, params));
+    EXPECT_EQ(sgm_aggregate_grid_fast(cost, grey, w, h, grid, params, FastCpuKernel::best), reference);
+    EXPECT_EQ(sgm_aggregate_grid_fast(cost, grey, w, h, grid, params, FastCpuKernel::baseline), reference);
+  }
+  // Flow-size grids and the largest penalties the 16-bit sums allow, fast path against reference.
+  for (const auto& [w, h, grid, p1, p2] : {std::tuple{21, 13, SgmLabelGrid{9, 9}, 255, 7936},
+                                           std::tuple{17, 6, SgmLabelGrid{25, 25}, 10, 120}}) {
+    const int D = grid.columns * grid.rows;
+    std::vector<std::uint8_t> cost(static_cast<std::size_t>(w * h * D)), grey(static_cast<std::size_t>(w * h));
+    for (std::uint8_t& c : cost) c = static_cast<std::uint8_t>(random.uniform(0, 255));
+    for (std::uint8_t& g : grey) g = static_cast<std::uint8_t>(random.uniform(0, 255));
+    const SgmSums reference = sgm_aggregate_grid(cost, grey, w, h, grid, {p1, p2});
+    EXPECT_EQ(sgm_aggregate_grid_fast(cost, grey, w, h, grid, {p1, p2}, FastCpuKernel::best), reference);
+    EXPECT_EQ(sgm_aggregate_grid_fast(cost, grey, w, h, grid, {p1, p2}, FastCpuKernel::baseline), reference);
+  }
+  EXPECT_THROW(sgm_aggregate_grid(std::vector<std::uint8_t>(4), std::vector<std::uint8_t>(1), 1, 1, {0, 4}, {}),
+               std::invalid_argument);
+  EXPECT_THROW(sgm_aggregate_grid(std::vector<std::uint8_t>(5), std::vector<std::uint8_t>(1), 1, 1, {2, 2}, {}),
+               std::invalid_argument);
 }
 
 // The fast CPU path (host/sgm/sgm_fast.hpp) against the reference, both of its builds,

@@ -178,14 +178,14 @@ class Evaluation {
                                      s_.regularisation, {}, frames.as_read);
     const auto at_truth = [&](const cv::Mat& flow) { return resize_flow(flow, pair.flow.size()); };
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
-    table_.add(pair.name, "model", flow_row(at_truth(r.flow), pair), unary_ms);
+    table_.add(pair.name, "model", flow_row(at_truth(r.flow), pair), unary_ms + r.fusion_ms + r.sgm_ms);
     if (r.crf) table_.add(pair.name, "model_crf", flow_row(at_truth(r.crf->flow), pair), unary_ms + r.crf_ms);
     if (!r.refined_flow.empty())
       table_.add(pair.name, "model_refined", flow_row(r.refined_flow, pair),
-                 unary_ms + r.fusion_ms + r.crf_ms + r.refine_ms);
+                 unary_ms + r.fusion_ms + r.sgm_ms + r.crf_ms + r.refine_ms);
     if (!r.fused_flow.empty())
       table_.add(pair.name, "model_dis_fused", flow_row(r.fused_flow, pair),
-                 unary_ms + r.fusion_ms + r.crf_ms + r.refine_ms + r.dis_ms + r.proposal_fusion_ms);
+                 unary_ms + r.fusion_ms + r.sgm_ms + r.crf_ms + r.refine_ms + r.dis_ms + r.proposal_fusion_ms);
     if (!s_.baselines) return;
     auto start = Clock::now();
     const cv::Mat dis = evaluation::dis_flow(pair.first, pair.second, s_.dis_preset);

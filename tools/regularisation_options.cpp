@@ -2,6 +2,8 @@
 
 #include "host/crf/change_crf.hpp"
 #include "host/crf/flow_crf.hpp"
+#include "host/flow/flow_sgm.hpp"
+#include "host/sgm/sgm_stereo.hpp"
 
 #include <sstream>
 
@@ -70,16 +72,27 @@ void add_regularisation_options(cli::ArgParser& parser, std::optional<Task> task
                   which + "the learned cost's share in the cost the flow is decided on (winner-take-all, inverse\n"
                   "matching, CRF), the rest a 9 x 7 census cost over the same candidates (1: the learned cost alone)");
   }
-  if (flow) return;
   const FusedSgmParams s;
-  parser.flag("sgm", std::string("stereo: semi-global matching of the learned cost fused with a census cost (the default") +
-                         (stereo ? "" : " for stereo") + "); writes disparity_sgm.pfm, preview_sgm.png");
-  parser.flag("no-sgm", "stereo: no SGM");
-  parser.option("sgm-p1", "P", std::to_string(s.penalties.p1), "SGM's penalty of a one-disparity step, on the 0..254 cost scale");
-  parser.option("sgm-p2", "P", std::to_string(s.penalties.p2),
-                "SGM's penalty of a larger step, divided by the intensity step along the path (at least P1)");
+  const FlowSgmParams f;
+  const std::string sgm = stereo ? "semi-global matching of the learned cost fused with a census cost (the default); writes\n"
+                                   "disparity_sgm.pfm, preview_sgm.png"
+                          : flow ? "semi-global matching over the grid of candidate vectors of the cost the flow is decided\n"
+                                   "on (the default): the winner-take-all and inverse matching read the aggregated cost"
+                                 : "semi-global matching (the default for stereo and flow). Stereo: of the learned cost fused\n"
+                                   "with a census cost, writes disparity_sgm.pfm, preview_sgm.png; flow: over the grid of candidate\n"
+                                   "vectors of the cost the flow is decided on, before the winner-take-all";
+  parser.flag("sgm", sgm);
+  parser.flag("no-sgm", "no SGM");
+  parser.option("sgm-p1", "P", "auto",
+                "SGM's penalty of a one-label step (a disparity; a grid step of the flow vector), on the 0..254 cost\n"
+                "scale; auto: " + std::to_string(s.penalties.p1) + " for stereo, " + std::to_string(f.penalties.p1) + " for flow");
+  parser.option("sgm-p2", "P", "auto",
+                "SGM's penalty of a larger step, divided by the intensity step along the path (at least P1); auto: " +
+                    std::to_string(s.penalties.p2) + " for stereo, " + std::to_string(f.penalties.p2) + " for flow");
+  if (flow) return;
   parser.option("sgm-fusion", "L", number(s.learned_share),
-                "the learned cost's share in SGM's cost, the rest census (1: the learned cost alone)");
+                std::string(stereo ? "" : "stereo: ") +
+                    "the learned cost's share in SGM's cost, the rest census (1: the learned cost alone)");
 }
 
 Regularisation regularisation_from_options(const cli::ArgParser& parser, Task task) {
@@ -146,20 +159,26 @@ Regularisation regularisation_from_options(const cli::ArgParser& parser, Task ta
   if (!parser.has("sgm")) return regularisation;
 
   if (parser.is_set("sgm") && parser.is_set("no-sgm")) throw cli::UsageError("--sgm and --no-sgm exclude each other");
-  FusedSgmParams sgm;
-  sgm.penalties = {parser.get_int("sgm-p1"), parser.get_int("sgm-p2")};
-  if (sgm.penalties.p1 < 0 || sgm.penalties.p2 < sgm.penalties.p1 || sgm.penalties.p2 > 7936)
+  if (task == Task::change && parser.is_set("sgm")) throw cli::UsageError(parser.command() + ": --sgm is for stereo and flow");
+  SgmParams penalties = task == Task::flow ? FlowSgmParams{}.penalties : FusedSgmParams{}.penalties;
+  if (parser.get("sgm-p1") != "auto") penalties.p1 = parser.get_int("sgm-p1");
+  if (parser.get("sgm-p2") != "auto") penalties.p2 = parser.get_int("sgm-p2");
+  if (penalties.p1 < 0 || penalties.p2 < penalties.p1 || penalties.p2 > 7936)
     throw cli::UsageError("the SGM penalties need 0 <= --sgm-p1 <= --sgm-p2 <= 7936");
-  sgm.learned_share = static_cast<float>(parser.get_double("sgm-fusion"));
-  if (!(sgm.learned_share >= 0.0f && sgm.learned_share <= 1.0f)) throw cli::UsageError("--sgm-fusion must lie in [0, 1]");
-  if (parser.is_set("sgm")) {
-    if (task != Task::stereo) throw cli::UsageError(parser.command() + ": --sgm is for --mode stereo");
-    regularisation.sgm = sgm;
-  } else if (parser.is_set("no-sgm")) {
-    regularisation.sgm.reset();
-  } else if (regularisation.sgm) {
-    regularisation.sgm = sgm;
+  const bool on = parser.is_set("sgm") || (!parser.is_set("no-sgm") && (regularisation.sgm || regularisation.flow_sgm));
+  regularisation.sgm.reset();
+  regularisation.flow_sgm.reset();
+  if (task == Task::flow) {
+    if (parser.has("sgm-fusion") && parser.is_set("sgm-fusion"))
+      throw cli::UsageError(parser.command() + ": --sgm-fusion is for stereo (flow's census share: --flow-fusion)");
+    if (on) regularisation.flow_sgm = FlowSgmParams{penalties};
+    return regularisation;
   }
+  FusedSgmParams fused;
+  fused.penalties = penalties;
+  fused.learned_share = static_cast<float>(parser.get_double("sgm-fusion"));
+  if (!(fused.learned_share >= 0.0f && fused.learned_share <= 1.0f)) throw cli::UsageError("--sgm-fusion must lie in [0, 1]");
+  if (on && task == Task::stereo) regularisation.sgm = fused;
   return regularisation;
 }
 

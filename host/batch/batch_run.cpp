@@ -35,11 +35,18 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 std::vector<std::string> every_output_name() {
   std::vector<std::string> names;
   for (const Task task : {Task::stereo, Task::flow, Task::change})
-    for (const std::optional<FlowRefinementParams>& refine : {std::optional<FlowRefinementParams>{}, std::optional{FlowRefinementParams{}}})
-      for (const std::string& name :
-           pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, {CrfParams{}, true, FusedSgmParams{}, refine, std::nullopt,
-                                                                   refine ? std::optional{FlowProposalFusion{}} : std::nullopt}))
+    for (const bool refined : {false, true}) {
+      Regularisation everything;
+      everything.crf = CrfParams{};
+      everything.left_right_check = true;
+      everything.sgm = FusedSgmParams{};
+      if (refined) {
+        everything.refine = FlowRefinementParams{};
+        everything.dis_fusion = FlowProposalFusion{};
+      }
+      for (const std::string& name : pair_output_files(task, OutputFiles{io::NpyDtype::float32, true}, everything))
         if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
   return names;
 }
 
@@ -327,6 +334,13 @@ void add_census_fusion_settings(JsonObject& json, const Regularisation& regulari
 }
 
 // Only when on, as census fusion.
+void add_flow_sgm_settings(JsonObject& json, const Regularisation& regularisation) {
+  const std::optional<FlowSgmParams>& sgm = regularisation.flow_sgm;
+  if (!sgm) return;
+  json.add_raw("flow_sgm", JsonObject().add("p1", sgm->penalties.p1).add("p2", sgm->penalties.p2).str());
+}
+
+// Only when on, as census fusion.
 void add_dis_fusion_settings(JsonObject& json, const Regularisation& regularisation) {
   const std::optional<FlowProposalFusion>& fusion = regularisation.dis_fusion;
   if (!fusion) return;
@@ -357,6 +371,7 @@ std::string pair_settings_json(const BatchOptions& options, const ManifestPair& 
   add_sgm_settings(json, options.regularisation);
   add_refinement_settings(json, options.regularisation);
   add_census_fusion_settings(json, options.regularisation);
+  add_flow_sgm_settings(json, options.regularisation);
   add_dis_fusion_settings(json, options.regularisation);
   return json.str();
 }

@@ -65,8 +65,16 @@ void derive_flow(MatchResult& r, const cv::Mat& first, const cv::Mat& second, co
     r.fusion_ms = ms_since(start);
   }
   const std::span<const float> cost = regularisation.census_fusion ? std::span<const float>(with_census) : r.cost;
-  r.flow = flow_winner_take_all(cost, r.width, r.height, r.spec.candidates);
-  r.valid = flow_inverse_match_valid(cost, r.width, r.height, r.spec.candidates);
+  std::vector<float> aggregated;
+  if (regularisation.flow_sgm) {
+    const auto start = std::chrono::steady_clock::now();
+    aggregated = flow_sgm_cost(cost, first, r.spec.candidates, *regularisation.flow_sgm);
+    r.sgm_ms = ms_since(start);
+    r.flow_decided_after_sgm = true;
+  }
+  const std::span<const float> decided = regularisation.flow_sgm ? std::span<const float>(aggregated) : cost;
+  r.flow = flow_winner_take_all(decided, r.width, r.height, r.spec.candidates);
+  r.valid = flow_inverse_match_valid(decided, r.width, r.height, r.spec.candidates);
   if (regularisation.crf) {
     const auto start = std::chrono::steady_clock::now();
     const FlowCrfResult regularised = regularise_flow(cost, first, r.spec.candidates, r.valid, *regularisation.crf, device);
@@ -127,10 +135,17 @@ double percent_nonzero(const cv::Mat& m) { return 100.0 * cv::countNonZero(m) / 
 }  // namespace
 
 Regularisation default_regularisation(Task task) {
-  if (task == Task::stereo) return {CrfParams{}, false, FusedSgmParams{}, std::nullopt, std::nullopt, std::nullopt};
-  if (task == Task::flow)
-    return {std::nullopt, false, std::nullopt, FlowRefinementParams{}, FlowCensusFusion{}, FlowProposalFusion{}};
-  return {};
+  Regularisation r;
+  if (task == Task::stereo) {
+    r.crf = CrfParams{};
+    r.sgm = FusedSgmParams{};
+  } else if (task == Task::flow) {
+    r.refine = FlowRefinementParams{};
+    r.census_fusion = FlowCensusFusion{};
+    r.flow_sgm = FlowSgmParams{};
+    r.dis_fusion = FlowProposalFusion{};
+  }
+  return r;
 }
 
 std::string MatchResult::summary() const {
@@ -143,9 +158,15 @@ std::string MatchResult::summary() const {
       line += ", " + std::to_string(cv::countNonZero(cv::Mat(crf->change > 0.5f))) + " after the CRF" + crf_summary(*crf);
     return line;
   }
+  const bool flow_sgm = flow_decided_after_sgm;
   std::snprintf(text, sizeof text, "%s%.1f%% of pixels pass inverse matching",
-                spec.task == Task::flow ? "winner-take-all flow, " : "", percent_nonzero(valid));
+                spec.task != Task::flow ? "" : flow_sgm ? "winner-take-all flow after SGM, " : "winner-take-all flow, ",
+                percent_nonzero(valid));
   std::string line = text;
+  if (flow_sgm) {
+    std::snprintf(text, sizeof text, "; SGM over the candidate grid (cpu) in %.0f ms", sgm_ms);
+    line += text;
+  }
   if (!sgm_disparity.empty()) {
     std::snprintf(text, sizeof text, "; SGM (%s, %s, %.0f ms): %.1f%% pass its left-right check",
                   sgm_learned_share < 1.0f ? "fused with census" : "learned cost alone", sgm_on_device ? "vulkan" : "cpu",
@@ -173,7 +194,8 @@ std::string MatchResult::summary() const {
 }
 
 void check_regularisation(Task task, const Regularisation& regularisation) {
-  if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM is for stereo");
+  if (regularisation.sgm && task != Task::stereo) throw std::invalid_argument("SGM of a fused cost is for stereo");
+  if (regularisation.flow_sgm && task != Task::flow) throw std::invalid_argument("SGM over the candidate grid is for flow");
   if (regularisation.refine && task != Task::flow) throw std::invalid_argument("the refinement is of flow");
   if (regularisation.census_fusion && task != Task::flow) throw std::invalid_argument("census fusion is of flow's cost");
   if (regularisation.dis_fusion && (task != Task::flow || !regularisation.refine))

@@ -11,6 +11,7 @@
 #include "host/flow/flow_census.hpp"
 #include "host/flow/flow_proposals.hpp"
 #include "host/flow/flow_refinement.hpp"
+#include "host/flow/flow_sgm.hpp"
 #include "host/pipeline/match_spec.hpp"
 #include "host/pipeline/matcher.hpp"
 #include "host/sgm/sgm_stereo.hpp"
@@ -38,6 +39,10 @@ struct Regularisation {
   // Flow: the learned cost fused with census (host/flow/flow_census.hpp) before the
   // winner-take-all, inverse matching and the CRF; the volume kept is the learned one.
   std::optional<FlowCensusFusion> census_fusion;
+  // Flow: that cost aggregated by semi-global matching over the grid of candidate vectors
+  // (host/flow/flow_sgm.hpp) before the winner-take-all and inverse matching; the CRF
+  // still reads the cost before it.
+  std::optional<FlowSgmParams> flow_sgm;
   // Flow with the refinement: the refined flow fused, pixel by pixel, with OpenCV's DIS
   // (MEDIUM) flow of the frames as read, then refined once more
   // (host/flow/flow_proposals.hpp).
@@ -90,12 +95,13 @@ struct MatchResult {
   cv::Mat fusion_choice;  // flow with DIS fusion: CV_8UC1, 0 where the learned vector was taken, 1 DIS's
   MatchTimings timings;   // features and volume (zero when the volume was given)
   double crf_ms = 0.0;    // the CRF, both views with the left-right check
-  double sgm_ms = 0.0;
+  double sgm_ms = 0.0;     // stereo: the fused SGM; flow: SGM over the candidate grid
   double refine_ms = 0.0;
   double fusion_ms = 0.0;  // flow: the census cost and its fusion with the learned one
   double dis_ms = 0.0;     // flow with DIS fusion: DIS's flow, then the fusion and its refinement
   double proposal_fusion_ms = 0.0;
   bool sgm_on_device = false;  // the aggregation ran on the matcher's Vulkan device
+  bool flow_decided_after_sgm = false;  // flow: the winner-take-all read the SGM-aggregated cost
   float sgm_learned_share = 0.0f;  // the learned cost's share in SGM's cost (1: no census)
 
   // One line: the share passing inverse matching and the CRF's iterations and times.
