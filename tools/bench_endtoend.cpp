@@ -118,13 +118,15 @@ std::vector<BenchRow> bench_flow_end_to_end(const cv::Mat& first, const cv::Mat&
     check_no_validation_messages(matcher, "flow end to end");
 
     const double derive_ms = ms_between(t4, t5);
-    const double decisions_ms = derive_ms - r.fusion_ms - r.crf_ms - r.refine_ms - r.dis_ms - r.proposal_fusion_ms;
+    const double decisions_ms =
+        derive_ms - r.fusion_ms - r.sgm_ms - r.crf_ms - r.refine_ms - r.dis_ms - r.proposal_fusion_ms;
     const std::string extra =
         "\"width\":" + std::to_string(first.cols) + ",\"height\":" + std::to_string(first.rows) +
         ",\"matched_width\":" + std::to_string(r.width) + ",\"matched_height\":" + std::to_string(r.height) +
         ",\"candidates\":" + std::to_string(spec.candidates.size()) + ",\"stumps\":" + std::to_string(m.stumps.size()) +
         ",\"resize_ms\":" + std::to_string(ms_between(t0, t1)) + ",\"features_ms\":" + std::to_string(ms_between(t1, t2)) +
         ",\"volume_ms\":" + std::to_string(ms_between(t2, t3)) + ",\"fusion_ms\":" + std::to_string(r.fusion_ms) +
+        ",\"sgm_ms\":" + std::to_string(r.sgm_ms) +
         ",\"decisions_ms\":" + std::to_string(decisions_ms) + ",\"crf_ms\":" + std::to_string(r.crf_ms) +
         ",\"refine_ms\":" + std::to_string(r.refine_ms) + ",\"dis_ms\":" + std::to_string(r.dis_ms) +
         ",\"dis_fusion_ms\":" + std::to_string(r.proposal_fusion_ms);

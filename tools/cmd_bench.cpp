@@ -71,9 +71,9 @@ int run_bench(std::span<char* const> args) {
                         "            and the whole census + SGM chain beside OpenCV's StereoSGBM on the same pair;\n"
                         "  flow_endtoend  optical flow as `matchboost flow` computes it, from the frames to the flow\n"
                         "            refined to their size, per stage: resizing to --flow-scale, features, the volume\n"
-                        "            with --flow-model over --flow-range, census fusion, the winner-take-all and\n"
-                        "            inverse matching (--flow-crf: the CRF), the refinement, DIS and the fusion with\n"
-                        "            it; on --flow-paths.\n"
+                        "            with --flow-model over --flow-range, census fusion, SGM over the candidate grid,\n"
+                        "            the winner-take-all and inverse matching (--flow-crf: the CRF), the refinement,\n"
+                        "            DIS and the fusion with it; on --flow-paths.\n"
                         "Every device result is checked against the reference. The default pair is the full-size\n"
                         "Middlebury Aloe pair from Debian's opencv-doc (a bundle carries a copy).");
   parser.option("left", "PATH", demo_image("aloeL.jpg"), "left image");

@@ -179,7 +179,7 @@ class Evaluation {
     const auto at_truth = [&](const cv::Mat& flow) { return resize_flow(flow, pair.flow.size()); };
     const double unary_ms = r.timings.features_ms + r.timings.volume_ms;
     table_.add(pair.name, "model", flow_row(at_truth(r.flow), pair), unary_ms + r.fusion_ms + r.sgm_ms);
-    if (r.crf) table_.add(pair.name, "model_crf", flow_row(at_truth(r.crf->flow), pair), unary_ms + r.crf_ms);
+    if (r.crf) table_.add(pair.name, "model_crf", flow_row(at_truth(r.crf->flow), pair), unary_ms + r.fusion_ms + r.crf_ms);
     if (!r.refined_flow.empty())
       table_.add(pair.name, "model_refined", flow_row(r.refined_flow, pair),
                  unary_ms + r.fusion_ms + r.sgm_ms + r.crf_ms + r.refine_ms);
