@@ -165,7 +165,7 @@ install(TARGETS matchboost
   LIBRARY DESTINATION lib)
 install(FILES assets/codebooks-middlebury2006.mbcb assets/stereo-middlebury2006.mbmodel assets/stereo-kitti-selfsupervised.mbmodel
               assets/flow-chairs-sintel-quarter.mbmodel assets/flow-chairs-sintel-middlebury.mbmodel
-              assets/change-levir-cdnet.mbmodel
+              assets/change-levir-cdnet.mbmodel assets/change-levir-cdnet-sztaki-oscd.mbmodel
         DESTINATION share/matchboost)
 install(PROGRAMS scripts/check.sh DESTINATION .)
 

@@ -92,6 +92,7 @@ TEST_F(Bundle, IsAtMost48MiBAndHoldsTheProgramLibrariesModelsAndCheck) {
                            "share/matchboost/stereo-kitti-selfsupervised.mbmodel",
                            "share/matchboost/flow-chairs-sintel-quarter.mbmodel",
                            "share/matchboost/flow-chairs-sintel-middlebury.mbmodel", "share/matchboost/change-levir-cdnet.mbmodel",
+                           "share/matchboost/change-levir-cdnet-sztaki-oscd.mbmodel",
                            "share/matchboost/demo/aloeL.jpg", "share/matchboost/demo/aloeGT.png"})
     EXPECT_TRUE(fs::exists(root_ / file)) << file;
   for (const auto& entry : fs::directory_iterator(root_ / "lib"))
