@@ -41,8 +41,8 @@ using SgmSums = LargeBuffer<std::uint16_t>;
 // S, the cost summed over the 8 paths. `grey`: the left image's intensities (width x
 // height), for P2's adaptation. std::invalid_argument for sizes that disagree, P1 < 0,
 // P2 < P1 or P2 > 7936.
-SgmSums sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                         int width, int height, int disparities, const SgmParams& params);
+SgmSums sgm_aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
+                      int disparities, const SgmParams& params);
 
 // Labels on a grid `columns` wide and `rows` high, row-major (optical flow's candidate
 // vectors, host/pipeline/matcher.hpp flow_candidates: rows of dx for each dy).

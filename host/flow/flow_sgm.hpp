@@ -17,8 +17,8 @@ namespace matchboost {
 
 struct FlowSgmParams {
   // On the 0..254 scale of sgm_cost_bytes. On the four Middlebury flow training sequences
-  // 20/240 gave the lowest refined end-point error of 10/120, 20/240 and 40/480
-  // (docs/models.md).
+  // 20/240 gave the lowest end-point error of the flow fused with DIS of 10/120, 20/240
+  // and 40/480 (docs/models.md).
   SgmParams penalties{20, 240};
 };
 

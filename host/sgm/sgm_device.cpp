@@ -52,9 +52,8 @@ const vk::ComputePipeline& SgmDeviceKernel::pipeline(std::uint32_t per_lane) {
   return it->second;
 }
 
-SgmSums SgmDeviceKernel::aggregate(std::span<const std::uint8_t> cost,
-                                                      std::span<const std::uint8_t> grey, int width, int height,
-                                                      int disparities, const SgmParams& params, SgmRunStats* stats) {
+SgmSums SgmDeviceKernel::aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,
+                                   int height, int disparities, const SgmParams& params, SgmRunStats* stats) {
   check_sgm_input(cost, grey, width, height, disparities, params);
   const auto start = std::chrono::steady_clock::now();
   const vk::DeviceInfo& info = context_.info();

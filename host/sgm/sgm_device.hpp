@@ -34,9 +34,8 @@ class SgmDeviceKernel {
 
   // As sgm_aggregate: the same checks, the same sums. Throws std::runtime_error when a
   // row of sums exceeds the binding limit or a path line the device's loop budget.
-  SgmSums aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                       int width, int height, int disparities, const SgmParams& params,
-                                       SgmRunStats* stats = nullptr);
+  SgmSums aggregate(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
+                    int disparities, const SgmParams& params, SgmRunStats* stats = nullptr);
 
   std::uint32_t lanes() const { return lanes_; }
 

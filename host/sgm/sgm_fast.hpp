@@ -14,9 +14,9 @@
 namespace matchboost {
 
 // As sgm_aggregate (the same checks, the same result).
-SgmSums sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                              int width, int height, int disparities, const SgmParams& params,
-                                              FastCpuKernel kernel = FastCpuKernel::best);
+SgmSums sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,
+                           int height, int disparities, const SgmParams& params,
+                           FastCpuKernel kernel = FastCpuKernel::best);
 
 // As sgm_aggregate_grid (the same checks, the same result).
 SgmSums sgm_aggregate_grid_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,

@@ -31,7 +31,7 @@ cv::Mat grey_of(const cv::Mat& bgr) {
 }  // namespace
 
 SgmSums sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
-                                          const SgmParams& params, const vk::Context* device) {
+                       const SgmParams& params, const vk::Context* device) {
   const cv::Mat grey = grey_of(left_bgr);
   // Both the reference's bits (tests/sgm_test.cpp, tests/sgm_device_test.cpp).
   return device ? SgmDeviceKernel(*device).aggregate(cost, pixels_of(grey), grey.cols, grey.rows, disparities, params)

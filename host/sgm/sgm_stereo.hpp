@@ -21,7 +21,7 @@ namespace matchboost {
 // S of sgm_aggregate for `cost` over the CV_8UC3 left image, on `device` when one is
 // given (host/sgm/sgm_device.hpp), else on the fast CPU path: the same bits either way.
 SgmSums sgm_aggregated(std::span<const std::uint8_t> cost, const cv::Mat& left_bgr, int disparities,
-                                          const SgmParams& params, const vk::Context* device = nullptr);
+                       const SgmParams& params, const vk::Context* device = nullptr);
 
 // The disparities of an aggregated volume: winner-take-all with sub-pixel refinement, a
 // 3 x 3 median, NaN where the left-right check fails. CV_32FC1.
