@@ -158,12 +158,11 @@ std::string MatchResult::summary() const {
       line += ", " + std::to_string(cv::countNonZero(cv::Mat(crf->change > 0.5f))) + " after the CRF" + crf_summary(*crf);
     return line;
   }
-  const bool flow_sgm = flow_decided_after_sgm;
   std::snprintf(text, sizeof text, "%s%.1f%% of pixels pass inverse matching",
-                spec.task != Task::flow ? "" : flow_sgm ? "winner-take-all flow after SGM, " : "winner-take-all flow, ",
+                spec.task != Task::flow ? "" : flow_decided_after_sgm ? "winner-take-all flow after SGM, " : "winner-take-all flow, ",
                 percent_nonzero(valid));
   std::string line = text;
-  if (flow_sgm) {
+  if (flow_decided_after_sgm) {
     std::snprintf(text, sizeof text, "; SGM over the candidate grid (cpu) in %.0f ms", sgm_ms);
     line += text;
   }

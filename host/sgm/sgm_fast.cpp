@@ -30,6 +30,7 @@ constexpr std::int16_t kBeyond = 16383;
 // compiler keeps them in SIMD lanes.
 struct LabelRun {
   int count;
+  std::size_t size() const { return static_cast<std::size_t>(count); }
   std::size_t stride() const { return static_cast<std::size_t>(count) + 2; }
   std::int16_t start(const std::uint8_t* c, std::int16_t* block) const { return start_run(c, block + 1, count); }
   // One pixel's L from its predecessor's block `lp` and smallest L; returns this pixel's
@@ -62,6 +63,7 @@ struct LabelRun {
 struct LabelGrid {
   int columns, rows;
   std::int16_t* window_rows;  // (rows + 2) x columns scratch, one per sweep
+  std::size_t size() const { return static_cast<std::size_t>(columns) * static_cast<std::size_t>(rows); }
   std::size_t padded_columns() const { return static_cast<std::size_t>(columns) + 2; }
   std::size_t stride() const { return (static_cast<std::size_t>(rows) + 2) * padded_columns(); }
   std::size_t interior(int row) const { return (static_cast<std::size_t>(row) + 1) * padded_columns() + 1; }
@@ -124,9 +126,9 @@ struct PathRow {
 // sweep instead of once per path.
 template <typename Labels>
 [[gnu::always_inline]] inline void sweep(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                         int width, int height, const Labels& labels, int count,
-                                         const SgmParams& params, int sy, std::uint16_t* sum) {
-  const std::size_t stride = labels.stride(), n = static_cast<std::size_t>(count);
+                                         int width, int height, const Labels& labels, const SgmParams& params,
+                                         int sy, std::uint16_t* sum) {
+  const std::size_t stride = labels.stride(), n = labels.size();
   const auto at = [&](int x) { return static_cast<std::size_t>(x) * stride; };
   // The three paths from the row before, predecessor at x - dx: vertical, then the diagonals.
   constexpr int kRowPaths = 3;
@@ -178,14 +180,14 @@ template <typename Labels>
 // One sweep, compiled twice.
 template <typename Labels>
 void sweep_baseline(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
-                    const Labels& labels, int count, const SgmParams& params, int sy, std::uint16_t* sum) {
-  sweep(cost, grey, width, height, labels, count, params, sy, sum);
+                    const Labels& labels, const SgmParams& params, int sy, std::uint16_t* sum) {
+  sweep(cost, grey, width, height, labels, params, sy, sum);
 }
 template <typename Labels>
 [[gnu::target("avx2")]] void sweep_avx2(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey,
-                                        int width, int height, const Labels& labels, int count,
-                                        const SgmParams& params, int sy, std::uint16_t* sum) {
-  sweep(cost, grey, width, height, labels, count, params, sy, sum);
+                                        int width, int height, const Labels& labels, const SgmParams& params,
+                                        int sy, std::uint16_t* sum) {
+  sweep(cost, grey, width, height, labels, params, sy, sum);
 }
 
 // Both sweeps, one per thread, each into a volume of its own, then their sum. The sums
@@ -193,7 +195,7 @@ template <typename Labels>
 // order gives the reference's S. `make_labels(sweep)` gives each sweep its labels.
 template <typename MakeLabels>
 SgmSums two_sweeps(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width, int height,
-                   int count, const SgmParams& params, FastCpuKernel kernel, const MakeLabels& make_labels) {
+                   const SgmParams& params, FastCpuKernel kernel, const MakeLabels& make_labels) {
   const bool avx2 = use_avx2(kernel);
   SgmSums downward(cost.size()), upward(cost.size());
   parallel_for(0, 2, [&](std::ptrdiff_t i) {
@@ -201,9 +203,9 @@ SgmSums two_sweeps(std::span<const std::uint8_t> cost, std::span<const std::uint
     std::uint16_t* sum = (i == 0 ? downward : upward).data();
     const auto labels = make_labels(i);
     if (avx2)
-      sweep_avx2(cost, grey, width, height, labels, count, params, sy, sum);
+      sweep_avx2(cost, grey, width, height, labels, params, sy, sum);
     else
-      sweep_baseline(cost, grey, width, height, labels, count, params, sy, sum);
+      sweep_baseline(cost, grey, width, height, labels, params, sy, sum);
   });
   const auto n = static_cast<std::ptrdiff_t>(cost.size());
   const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>(worker_count());
@@ -220,19 +222,18 @@ SgmSums two_sweeps(std::span<const std::uint8_t> cost, std::span<const std::uint
 SgmSums sgm_aggregate_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,
                            int height, int disparities, const SgmParams& params, FastCpuKernel kernel) {
   check_sgm_input(cost, grey, width, height, disparities, params);
-  return two_sweeps(cost, grey, width, height, disparities, params, kernel,
+  return two_sweeps(cost, grey, width, height, params, kernel,
                     [&](std::ptrdiff_t) { return LabelRun{disparities}; });
 }
 
 SgmSums sgm_aggregate_grid_fast(std::span<const std::uint8_t> cost, std::span<const std::uint8_t> grey, int width,
                                 int height, SgmLabelGrid grid, const SgmParams& params, FastCpuKernel kernel) {
   if (grid.columns < 1 || grid.rows < 1) throw std::invalid_argument("SGM: the label grid needs at least one label");
-  const int count = grid.columns * grid.rows;
-  check_sgm_input(cost, grey, width, height, count, params);
+  check_sgm_input(cost, grey, width, height, grid.columns * grid.rows, params);
   // Each sweep's scratch for the window minima.
   std::array<std::vector<std::int16_t>, 2> window_rows;
   for (auto& w : window_rows) w.resize((static_cast<std::size_t>(grid.rows) + 2) * static_cast<std::size_t>(grid.columns));
-  return two_sweeps(cost, grey, width, height, count, params, kernel, [&](std::ptrdiff_t i) {
+  return two_sweeps(cost, grey, width, height, params, kernel, [&](std::ptrdiff_t i) {
     return LabelGrid{grid.columns, grid.rows, window_rows[static_cast<std::size_t>(i)].data()};
   });
 }
